@@ -1,1 +1,29 @@
-//! mphrl
+//! # mphrl
+//!
+//! Model Primitive Hierarchical Lifelong Reinforcement Learning (Wu, Gupta, Kochenderfer,
+//! AAMAS 2019) in pure Rust, with its worlds simulated in Rapier: MuJoCo's ant quadruped
+//! in generated mazes (and a fast point-mass version of the same mazes).
+//!
+//! Data flows one way: robot and maze files → [`sim`] world → [`env`] → [`env::VecEnv`].
+//!
+//! ```no_run
+//! use mphrl::env::{AntMaze, AntMazeConfig, Env};
+//! use mphrl::maze::Maze;
+//!
+//! let maze = Maze::from_file("mazes/l-maze.toml").expect("a valid maze file");
+//! let mut env = AntMaze::new(maze, AntMazeConfig::default());
+//! let mut obs = vec![0.0; env.observation_dim()];
+//! env.reset(0, &mut obs);
+//! let step = env.step(&[0.0; 8], &mut obs); // torques in Gymnasium's Ant order
+//! println!("reward {} in corridor {:?}", step.reward, step.info.labels.hard(mphrl::env::LabelScheme::Corridor));
+//! let world = &env.ant().world().physics; // the Rapier world, to query or render
+//! println!("{} rigid bodies", world.bodies.len());
+//! ```
+
+pub mod bench;
+pub mod env;
+pub mod maze;
+pub mod render;
+pub mod replay;
+pub mod robot;
+pub mod sim;

@@ -1,1 +1,227 @@
-fn main() {}
+//! The `mphrl` command line: mazes, robots, replays and benchmarks.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+
+use mphrl::env::AntMazeConfig;
+use mphrl::maze::{self, GenerateParams, Maze};
+
+#[derive(Parser)]
+#[command(name = "mphrl", version, about = "Model Primitive Hierarchical Lifelong RL on Rapier worlds")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Maze files: validate, generate, draw.
+    Maze {
+        #[command(subcommand)]
+        command: MazeCommand,
+    },
+    /// Robot files.
+    Robot {
+        #[command(subcommand)]
+        command: RobotCommand,
+    },
+    /// Replays an action file on the ant and writes the states it went through.
+    Replay {
+        /// Maze file, or `none` for a flat floor.
+        #[arg(long)]
+        maze: String,
+        /// CSV with one row of 8 actions per env step (Gymnasium's Ant order; a header row is allowed).
+        #[arg(long)]
+        actions: PathBuf,
+        /// Output CSV: time, torso position, quaternion w x y z, 8 joint angles (qpos order), reward, done.
+        #[arg(long)]
+        out: PathBuf,
+        /// Start from a noisy initial pose drawn from this seed (default: the noise-free pose).
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
+    Bench {
+        /// Seconds per measured window (three windows after a warm-up).
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum MazeCommand {
+    /// Checks maze files; exits non-zero on the first invalid one.
+    Validate {
+        /// Maze files (TOML).
+        files: Vec<PathBuf>,
+    },
+    /// Writes a random valid maze.
+    Generate {
+        #[arg(long)]
+        seed: u64,
+        /// Number of corridors.
+        #[arg(long, default_value_t = 5)]
+        corridors: usize,
+        /// Shortest corridor [m].
+        #[arg(long, default_value_t = 8.0)]
+        length_min: f32,
+        /// Longest corridor [m].
+        #[arg(long, default_value_t = 12.0)]
+        length_max: f32,
+        /// Corridor width [m].
+        #[arg(long, default_value_t = 6.0)]
+        width: f32,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Draws a maze (walls, corridors coloured by label, start, goal) to PNG or SVG.
+    Show {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum RobotCommand {
+    /// Loads a URDF into Rapier and prints its links, joints, DoFs and masses.
+    Show { file: PathBuf },
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Maze { command } => match command {
+            MazeCommand::Validate { files } => {
+                if files.is_empty() {
+                    bail!("no maze file given");
+                }
+                for f in &files {
+                    let m = Maze::from_file(f)?;
+                    println!(
+                        "{}: ok ({}, {} corridors, path length {:.2} m)",
+                        f.display(),
+                        m.name(),
+                        m.waypoints().len() - 1,
+                        m.path_distance(m.start())
+                    );
+                }
+                Ok(())
+            }
+            MazeCommand::Generate {
+                seed,
+                corridors,
+                length_min,
+                length_max,
+                width,
+                out,
+            } => {
+                let params = GenerateParams {
+                    corridors,
+                    length_min,
+                    length_max,
+                    corridor_width: width,
+                    name: format!("generated-{seed}"),
+                    ..GenerateParams::default()
+                };
+                let m = maze::generate(&params, seed)?;
+                write_atomic(&out, m.to_toml().as_bytes())?;
+                println!("wrote {} ({} corridors)", out.display(), corridors);
+                Ok(())
+            }
+            MazeCommand::Show { file, out } => {
+                let m = Maze::from_file(&file)?;
+                mphrl::render::maze::draw_maze(&m, &out)?;
+                println!("wrote {}", out.display());
+                Ok(())
+            }
+        },
+        Command::Robot {
+            command: RobotCommand::Show { file },
+        } => {
+            print!("{}", mphrl::robot::describe(&file)?);
+            Ok(())
+        }
+        Command::Replay {
+            maze,
+            actions,
+            out,
+            seed,
+        } => {
+            let maze = match maze.as_str() {
+                "none" => None,
+                path => Some(Maze::from_file(path)?),
+            };
+            let actions = read_actions(&actions)?;
+            let rows = mphrl::replay::replay_ant(maze, &AntMazeConfig::default(), &actions, seed);
+            let mut w = csv::Writer::from_writer(Vec::new());
+            w.write_record(mphrl::replay::REPLAY_HEADER)?;
+            for r in &rows {
+                w.write_record(r.fields())?;
+            }
+            write_atomic(&out, &w.into_inner()?)?;
+            println!("replayed {} of {} steps; wrote {}", rows.len(), actions.len(), out.display());
+            Ok(())
+        }
+        Command::Bench { seconds } => {
+            println!("environment throughput (one figure per line; reference from research/anchors.md)");
+            for r in mphrl::bench::env_benchmarks(Duration::from_secs_f64(seconds)) {
+                println!("{r}");
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Reads an action CSV: rows of 8 finite numbers; a first row that is not numeric is a header.
+fn read_actions(path: &Path) -> Result<Vec<[f32; 8]>> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("{}: cannot read the action file", path.display()))?;
+    let mut rows = Vec::new();
+    for (i, rec) in r.records().enumerate() {
+        let rec = rec.with_context(|| format!("{}: line {}", path.display(), i + 1))?;
+        let parsed: Result<Vec<f32>, _> = rec.iter().map(str::parse::<f32>).collect();
+        match parsed {
+            Err(_) if i == 0 => continue, // header
+            Err(e) => bail!("{}: line {}: not a number ({e})", path.display(), i + 1),
+            Ok(v) if v.len() != 8 => bail!(
+                "{}: line {}: expected 8 actions (Gymnasium's Ant order), found {}",
+                path.display(),
+                i + 1,
+                v.len()
+            ),
+            Ok(v) if v.iter().any(|x| !x.is_finite()) => {
+                bail!("{}: line {}: actions must be finite", path.display(), i + 1)
+            }
+            Ok(v) => rows.push(std::array::from_fn(|k| v[k])),
+        }
+    }
+    Ok(rows)
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(())
+}

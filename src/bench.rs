@@ -1,0 +1,152 @@
+//! Throughput benchmarks shared by `cargo bench` and `mphrl bench`: each case runs a
+//! closure for a fixed wall-clock budget after a warm-up and reports items per second,
+//! next to the reference stack's figure (research/anchors.md) where there is one.
+
+use std::time::{Duration, Instant};
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig, VecEnv};
+use crate::maze::Maze;
+use crate::sim::SimConfig;
+
+/// One measured figure.
+#[derive(Clone, Debug)]
+pub struct BenchResult {
+    /// What was measured.
+    pub name: String,
+    /// Items per second (median of the measured windows).
+    pub rate: f64,
+    /// Unit of the items ("env steps/s", "scans/s").
+    pub unit: &'static str,
+    /// The reference stack's figure for the same thing, and what it is.
+    pub reference: Option<(f64, &'static str)>,
+}
+
+impl std::fmt::Display for BenchResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:<48} {:>12.0} {}", self.name, self.rate, self.unit)?;
+        if let Some((r, what)) = self.reference {
+            write!(f, "   ({:.2}x {what}: {r:.0})", self.rate / r)?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs `step` (which does some work and returns how many items it did) for three windows
+/// of `window` each after one warm-up window; returns the median rate [items/s].
+pub fn measure(window: Duration, mut step: impl FnMut() -> usize) -> f64 {
+    let mut run = || {
+        let t = Instant::now();
+        let mut items = 0;
+        while t.elapsed() < window {
+            items += step();
+        }
+        items as f64 / t.elapsed().as_secs_f64()
+    };
+    run();
+    let mut rates = [run(), run(), run()];
+    rates.sort_by(f64::total_cmp);
+    rates[1]
+}
+
+/// The maze the environment benchmarks run in (10-Maze task 1: 22 walls).
+pub fn bench_maze() -> Maze {
+    Maze::from_toml_str(include_str!("../mazes/10-maze/01.toml"), "mazes/10-maze/01.toml")
+        .expect("the shipped maze is valid")
+}
+
+/// Steps `env` with uniform random actions in [−1, 1], resetting when episodes end.
+fn random_steps<E: Env>(mut env: E, window: Duration) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut obs = vec![0.0; env.observation_dim()];
+    let mut act = vec![0.0; env.action_dim()];
+    env.reset(0, &mut obs);
+    let mut episode = 0;
+    measure(window, || {
+        for _ in 0..10 {
+            act.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
+            let s = env.step(&act, &mut obs);
+            if s.terminated || s.truncated {
+                episode += 1;
+                env.reset(episode, &mut obs);
+            }
+        }
+        10
+    })
+}
+
+/// The fast physics setting validated by `tests/ant_fidelity.rs`: dt 0.025 × 2 (the same
+/// 0.05 s env step).
+pub fn fast_sim() -> SimConfig {
+    SimConfig {
+        dt: 0.025,
+        substeps: 2,
+        ..SimConfig::default()
+    }
+}
+
+/// Environment throughput: the ant maze (faithful and fast settings), the point maze,
+/// one lidar scan, and the VecEnv on 1 and 2 threads.
+pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
+    let maze = bench_maze();
+    let ant = |sim: SimConfig| {
+        AntMaze::new(
+            maze.clone(),
+            AntMazeConfig {
+                sim,
+                ..AntMazeConfig::default()
+            },
+        )
+    };
+    let mut out = vec![
+        BenchResult {
+            name: "ant maze, faithful (dt 0.01 x 5), 1 core".into(),
+            rate: random_steps(ant(SimConfig::default()), window),
+            unit: "env steps/s",
+            reference: Some((2370.0, "Gymnasium-Robotics AntMaze_UMaze-v5")),
+        },
+        BenchResult {
+            name: "ant maze, fast (dt 0.025 x 2), 1 core".into(),
+            rate: random_steps(ant(fast_sim()), window),
+            unit: "env steps/s",
+            reference: Some((4850.0, "raw MuJoCo ant.xml (RK4 0.01 x 5)")),
+        },
+        BenchResult {
+            name: "point maze, 1 core".into(),
+            rate: random_steps(PointMaze::new(maze.clone(), PointMazeConfig::default()), window),
+            unit: "env steps/s",
+            reference: None,
+        },
+    ];
+    let env = ant(SimConfig::default());
+    let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig { rays: 20, ..Default::default() });
+    let mut scan = vec![0.0; lidar.len()];
+    out.push(BenchResult {
+        name: "lidar scan, 20 rays, 22 walls".into(),
+        rate: measure(window, || {
+            lidar.scan(env.ant().world(), [1.0, 0.5], 0.3, &mut scan);
+            1
+        }),
+        unit: "scans/s",
+        reference: None,
+    });
+    for threads in [1, 2] {
+        let envs = (0..8).map(|_| ant(SimConfig::default())).collect();
+        let mut v = VecEnv::new(envs, 0).with_threads(threads);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut actions = vec![0.0; v.len() * v.action_dim()];
+        out.push(BenchResult {
+            name: format!("VecEnv 8 ant mazes, {threads} thread(s)"),
+            rate: measure(window, || {
+                actions.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
+                v.step(&actions);
+                v.len()
+            }),
+            unit: "env steps/s",
+            reference: None,
+        });
+    }
+    out
+}

@@ -1,0 +1,249 @@
+//! The ant in its physics world: MuJoCo's ant (robots/ant.urdf) on a floor, optionally
+//! inside maze walls, stepped with joint torques. This is the physical half of
+//! [`super::AntMaze`] (no reward, no task), also used to replay action files.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rapier3d::prelude::*;
+
+use crate::maze::WallBox;
+use crate::robot::{self, InsertOptions, RobotHandles, RobotModel};
+use crate::sim::{robot_groups, ContactForces, SimConfig, World, WorldSnapshot};
+
+/// Height of the torso centre at the start [m] (MuJoCo's qpos0).
+pub const START_HEIGHT: f32 = 0.75;
+/// Friction of the floor and walls against the ant (MuJoCo: 1, combined by max).
+pub const FRICTION: f32 = 1.0;
+
+/// The shipped ant model (robots/ant.urdf with its sidecar robots/ant.toml), compiled
+/// into the library so the environments need no files at run time.
+pub fn ant_model() -> RobotModel {
+    RobotModel::from_urdf_str(
+        include_str!("../../robots/ant.urdf"),
+        "robots/ant.urdf",
+        Some(
+            robot::RobotExtras::from_toml_str(include_str!("../../robots/ant.toml"), "robots/ant.toml")
+                .expect("the shipped robots/ant.toml is valid"),
+        ),
+    )
+    .expect("the shipped robots/ant.urdf is valid")
+}
+
+/// The ant's generalized state in MuJoCo's conventions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AntState {
+    /// Torso centre [m, world].
+    pub position: Vector,
+    /// Torso orientation.
+    pub rotation: Rotation,
+    /// Torso linear velocity [m/s, world].
+    pub linvel: Vector,
+    /// Torso angular velocity [rad/s, world].
+    pub angvel: Vector,
+    /// Hinge angles [rad], qpos order (hip_1, ankle_1, ..., hip_4, ankle_4).
+    pub q: [f32; 8],
+    /// Hinge rates [rad/s], qpos order.
+    pub qd: [f32; 8],
+}
+
+/// The ant, its floor and walls.
+pub struct AntBody {
+    world: World,
+    robot: RobotHandles,
+    contacts: ContactForces,
+    initial: WorldSnapshot,
+    start: AntState,
+    substeps: usize,
+}
+
+impl AntBody {
+    /// Builds the world: the ant standing at `start_xy` (torso at 0.75 m, hips at 0,
+    /// ankles at their nearest limit: 0 is outside the limits and MuJoCo's soft limit throws
+    /// them there within 0.15 s, a hard limit would snap them), on the floor, among `walls`.
+    pub fn new(sim: &SimConfig, walls: &[WallBox], start_xy: [f32; 2]) -> Self {
+        let mut world = World::new(sim);
+        world.add_floor(FRICTION);
+        if !walls.is_empty() {
+            world.add_walls(walls, FRICTION);
+        }
+        let model = ant_model();
+        let options = InsertOptions {
+            collision_groups: robot_groups(),
+            contact_skin: sim.contact_skin,
+            ..InsertOptions::ant()
+        };
+        let p = &mut world.physics;
+        let robot = robot::insert(
+            &model,
+            &mut p.bodies,
+            &mut p.colliders,
+            &mut p.multibody_joints,
+            &options,
+        )
+        .expect("the shipped ant inserts");
+        let mut q = [0.0; 8];
+        for (qi, j) in q.iter_mut().zip(&robot.joints) {
+            if let Some([lo, hi]) = j.limits {
+                *qi = 0.0f32.clamp(lo, hi);
+            }
+        }
+        let start = AntState {
+            position: Vector::new(start_xy[0], start_xy[1], START_HEIGHT),
+            rotation: Rotation::IDENTITY,
+            linvel: Vector::ZERO,
+            angvel: Vector::ZERO,
+            q,
+            qd: [0.0; 8],
+        };
+        let contacts = ContactForces::new(robot.bodies.iter().map(|b| b.handle).collect());
+        let initial = world.snapshot();
+        let mut body = Self {
+            world,
+            robot,
+            contacts,
+            initial,
+            start,
+            substeps: sim.substeps,
+        };
+        body.set_state(&body.start.clone());
+        body.initial = body.world.snapshot();
+        body
+    }
+
+    /// The Rapier world (bodies, colliders, the ant's multibody).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Mutable access to the world, e.g. to push the ant in a test.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The ant's Rapier handles (bodies, joints, actuators).
+    pub fn robot(&self) -> &RobotHandles {
+        &self.robot
+    }
+
+    /// The noise-free start state.
+    pub fn start_state(&self) -> &AntState {
+        &self.start
+    }
+
+    /// Restores the start state, then adds Gymnasium Ant's reset noise drawn from `seed`
+    /// (`noise` = 0.1: U(±noise) on the 15 qpos entries, torso position, quaternion
+    /// (renormalized) and hinge angles (kept inside the limits); noise·N(0, 1) on the 14
+    /// qvel entries, the angular part in the torso frame). `noise` 0 gives the start state.
+    pub fn reset(&mut self, seed: u64, noise: f32) {
+        self.world.restore(&self.initial);
+        if noise == 0.0 {
+            self.world.refresh_collisions();
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut u = || rng.random_range(-noise..=noise);
+        let s = &self.start;
+        let position = s.position + Vector::new(u(), u(), u());
+        let quat = Quat::from_xyzw(
+            s.rotation.x + u(),
+            s.rotation.y + u(),
+            s.rotation.z + u(),
+            s.rotation.w + u(),
+        );
+        // MuJoCo's qpos order draws w first; the order of draws only has to be fixed.
+        let rotation = quat.normalize();
+        let mut q = s.q;
+        for (qi, j) in q.iter_mut().zip(&self.robot.joints) {
+            *qi += u();
+            if let Some([lo, hi]) = j.limits {
+                *qi = qi.clamp(lo, hi);
+            }
+        }
+        let mut n = || noise * rng.sample::<f32, _>(StandardNormal);
+        let linvel = s.linvel + Vector::new(n(), n(), n());
+        let angvel_local = Vector::new(n(), n(), n());
+        let mut qd = s.qd;
+        for v in &mut qd {
+            *v += n();
+        }
+        self.set_state(&AntState {
+            position,
+            rotation,
+            linvel,
+            angvel: rotation * angvel_local,
+            q,
+            qd,
+        });
+    }
+
+    /// Teleports the ant to `state` (velocities included).
+    pub fn set_state(&mut self, state: &AntState) {
+        let p = &mut self.world.physics;
+        self.robot.set_state(
+            &mut p.bodies,
+            &mut p.multibody_joints,
+            Pose::from_parts(state.position, state.rotation),
+            state.linvel,
+            state.angvel,
+            &state.q,
+            &state.qd,
+        );
+        self.world.refresh_collisions();
+    }
+
+    /// The current state.
+    pub fn state(&self) -> AntState {
+        let p = &self.world.physics;
+        let torso = &p.bodies[self.robot.root];
+        let mut q = [0.0; 8];
+        let mut qd = [0.0; 8];
+        self.robot.joint_positions(&p.multibody_joints, &mut q);
+        self.robot.joint_velocities(&p.multibody_joints, &mut qd);
+        AntState {
+            position: torso.translation(),
+            rotation: *torso.rotation(),
+            linvel: torso.linvel(),
+            angvel: torso.angvel(),
+            q,
+            qd,
+        }
+    }
+
+    /// One environment step: the torques gear × clip(u, −1, 1) (u in action order:
+    /// hip_4, ankle_4, hip_1, ankle_1, hip_2, ankle_2, hip_3, ankle_3) held for `substeps`
+    /// physics steps; then the contact forces of the last physics step are recorded.
+    pub fn step(&mut self, action: &[f32]) {
+        for _ in 0..self.substeps {
+            let robot = &self.robot;
+            self.world
+                .step_with(|bodies| robot.apply_joint_torques(bodies, action));
+        }
+        let com = self.center_of_mass();
+        self.contacts.update(&self.world, com);
+    }
+
+    /// Whole-ant centre of mass [m, world].
+    pub fn center_of_mass(&self) -> Vector {
+        let bodies = &self.world.physics.bodies;
+        let (mut m, mut c) = (0.0, Vector::ZERO);
+        for b in &self.robot.bodies {
+            let rb = &bodies[b.handle];
+            m += rb.mass();
+            c += rb.mass() * rb.center_of_mass();
+        }
+        c / m
+    }
+
+    /// Contact wrenches `[torque, force]` of each ant body (torso, then thigh and shin of
+    /// legs 1..4, as `robot().bodies`) from the last physics step, torques about the
+    /// whole-ant centre of mass [N·m, N, world].
+    pub fn contact_forces(&self) -> &[[f32; 6]] {
+        self.contacts.wrenches()
+    }
+
+    /// Whether the simulation state is finite.
+    pub fn is_finite(&self) -> bool {
+        self.world.is_finite()
+    }
+}

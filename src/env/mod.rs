@@ -1,0 +1,256 @@
+//! Environments: the [`Env`] trait, the ant maze, the point-mass maze and the vectorized
+//! runner. Environments produce observations, rewards and an [`Info`] carrying the ground
+//! truth the model primitives need (the region labels); they know nothing of learning.
+
+pub mod ant;
+pub mod ant_maze;
+pub mod point_maze;
+pub mod vec_env;
+
+pub use ant_maze::{AntMaze, AntMazeConfig};
+pub use point_maze::{PointMaze, PointMazeConfig};
+pub use vec_env::{ActorStep, EpisodeSummary, VecEnv};
+
+use serde::{Deserialize, Serialize};
+
+/// A contiguous named slice of the observation vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ObsRange {
+    /// What the entries are (e.g. "lidar", "joint_angles").
+    pub name: &'static str,
+    /// First index.
+    pub start: usize,
+    /// Number of entries.
+    pub len: usize,
+}
+
+impl ObsRange {
+    /// The index range `start..start + len`.
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.start..self.start + self.len
+    }
+}
+
+/// Builds consecutive [`ObsRange`]s from (name, length) pairs.
+pub(crate) fn layout(parts: &[(&'static str, usize)]) -> Vec<ObsRange> {
+    let mut start = 0;
+    parts
+        .iter()
+        .map(|&(name, len)| {
+            let r = ObsRange { name, start, len };
+            start += len;
+            r
+        })
+        .collect()
+}
+
+/// The label schemes: each assigns every state a (soft) label over the K regions of
+/// specialization of one set of model primitives (the paper's standard sets and its
+/// ablations).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LabelScheme {
+    /// Maze corridor direction E=0, N=1, W=2, S=3 (4 primitives).
+    Corridor,
+    /// Horizontal (E, W) = 0 or vertical (N, S) = 1 corridor (2 primitives).
+    HorizontalVertical,
+    /// Dominant axis of the torso velocity: x = 0, y = 1 (2 primitives).
+    Velocity,
+    /// The 4 corridor labels plus a fifth that is also correct when |vy| > |vx| (5).
+    Extra,
+    /// Corridor labels, 0.5/0.5 between the two corridors meeting in a turn square (4).
+    CornerConfusion,
+}
+
+impl LabelScheme {
+    /// Every scheme, in storage order.
+    pub const ALL: [LabelScheme; 5] = [
+        LabelScheme::Corridor,
+        LabelScheme::HorizontalVertical,
+        LabelScheme::Velocity,
+        LabelScheme::Extra,
+        LabelScheme::CornerConfusion,
+    ];
+
+    /// Number of labels (model primitives) of the scheme.
+    pub fn num_labels(self) -> usize {
+        match self {
+            LabelScheme::Corridor | LabelScheme::CornerConfusion => 4,
+            LabelScheme::HorizontalVertical | LabelScheme::Velocity => 2,
+            LabelScheme::Extra => 5,
+        }
+    }
+
+    fn slot(self) -> usize {
+        self as usize
+    }
+}
+
+/// Largest number of labels of any scheme.
+pub const MAX_LABELS: usize = 12;
+
+/// The labels of one state under every scheme an environment provides: a weight per
+/// region in [0, 1] (1 = the state is in that primitive's region; soft labels in
+/// between). Copyable and allocation-free.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Labels {
+    present: u16,
+    masks: [[f32; MAX_LABELS]; LabelScheme::ALL.len()],
+}
+
+impl Default for Labels {
+    fn default() -> Self {
+        Self {
+            present: 0,
+            masks: [[0.0; MAX_LABELS]; LabelScheme::ALL.len()],
+        }
+    }
+}
+
+impl Labels {
+    /// Sets the mask of `scheme` (`mask.len()` must be its number of labels).
+    pub fn set(&mut self, scheme: LabelScheme, mask: &[f32]) {
+        debug_assert_eq!(mask.len(), scheme.num_labels());
+        let m = &mut self.masks[scheme.slot()];
+        m[..mask.len()].copy_from_slice(mask);
+        self.present |= 1 << scheme.slot();
+    }
+
+    /// Sets `scheme` to the one-hot label `k`.
+    pub fn set_hard(&mut self, scheme: LabelScheme, k: usize) {
+        let mut mask = [0.0; MAX_LABELS];
+        mask[k] = 1.0;
+        self.set(scheme, &mask[..scheme.num_labels()]);
+    }
+
+    /// The mask of `scheme` (length = its number of labels), if the environment gives it.
+    pub fn mask(&self, scheme: LabelScheme) -> Option<&[f32]> {
+        (self.present & (1 << scheme.slot()) != 0)
+            .then(|| &self.masks[scheme.slot()][..scheme.num_labels()])
+    }
+
+    /// The hard label of `scheme`: the argmax of its mask, ties to the lower index.
+    pub fn hard(&self, scheme: LabelScheme) -> Option<usize> {
+        self.mask(scheme).map(|m| {
+            m.iter()
+                .enumerate()
+                .fold((0, f32::NEG_INFINITY), |best, (i, &w)| {
+                    if w > best.1 {
+                        (i, w)
+                    } else {
+                        best
+                    }
+                })
+                .0
+        })
+    }
+}
+
+/// Why an episode was ended by the simulation rather than by the task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Failure {
+    /// A body's state became non-finite.
+    NonFinite,
+    /// A body left the world's bounds.
+    OutOfWorld,
+}
+
+/// The labels of every maze scheme for a torso at `p` moving with `v` (world xy).
+pub(crate) fn maze_labels(maze: &crate::maze::Maze, p: [f32; 2], v: [f32; 2]) -> Labels {
+    let m = maze.labels(p, v);
+    let mut labels = Labels::default();
+    labels.set_hard(LabelScheme::Corridor, m.corridor as usize);
+    labels.set_hard(LabelScheme::HorizontalVertical, m.hv as usize);
+    labels.set_hard(LabelScheme::Velocity, m.velocity as usize);
+    labels.set(LabelScheme::Extra, &m.extra);
+    labels.set(LabelScheme::CornerConfusion, &m.corner);
+    labels
+}
+
+/// Up to this many reward terms are reported separately.
+pub const MAX_REWARD_TERMS: usize = 4;
+
+/// Ground truth about one step, for logging and for the model primitives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Info {
+    /// Whether the task was solved at this step.
+    pub success: bool,
+    /// Set when the simulation broke down (the episode is terminated, reward 0).
+    pub failure: Option<Failure>,
+    /// Region labels of the state the step started from (`s`, where the action was taken).
+    pub labels: Labels,
+    /// Torso (or point-mass) position after the step [m, world].
+    pub position: [f32; 3],
+    /// Torso (or point-mass) linear velocity after the step [m/s, world].
+    pub velocity: [f32; 3],
+    /// Path distance to the goal after the step [m].
+    pub path_distance: f32,
+    /// The reward's terms, named by [`Env::reward_terms`]; they sum to the reward.
+    pub reward_terms: [f32; MAX_REWARD_TERMS],
+}
+
+/// The outcome of one environment step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Step {
+    /// Reward of the transition.
+    pub reward: f32,
+    /// The episode ended in a terminal state (success, fall, flip, failure).
+    pub terminated: bool,
+    /// The episode was cut by the horizon (not terminal: bootstrap the value).
+    pub truncated: bool,
+    /// Ground truth about the step.
+    pub info: Info,
+}
+
+/// An episodic environment with continuous actions.
+pub trait Env: Send {
+    /// Length of the observation vector.
+    fn observation_dim(&self) -> usize;
+    /// Length of the action vector.
+    fn action_dim(&self) -> usize;
+    /// The observation's named ranges, in order, covering it exactly.
+    fn observation_layout(&self) -> &[ObsRange];
+    /// Names of the reward terms reported in [`Info::reward_terms`].
+    fn reward_terms(&self) -> &'static [&'static str];
+    /// Episode horizon: the step count at which an episode is truncated.
+    fn horizon(&self) -> usize;
+    /// The label schemes this environment fills in [`Info::labels`].
+    fn label_schemes(&self) -> &'static [LabelScheme];
+    /// Region labels of the current state (what [`Info::labels`] of the next step holds).
+    fn labels(&self) -> Labels;
+    /// Starts an episode whose initial-state noise is drawn from `seed`; writes the first
+    /// observation into `obs`.
+    fn reset(&mut self, seed: u64, obs: &mut [f32]);
+    /// Applies `action` for one step and writes the next observation into `obs`.
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step;
+}
+
+impl<E: Env + ?Sized> Env for Box<E> {
+    fn observation_dim(&self) -> usize {
+        (**self).observation_dim()
+    }
+    fn action_dim(&self) -> usize {
+        (**self).action_dim()
+    }
+    fn observation_layout(&self) -> &[ObsRange] {
+        (**self).observation_layout()
+    }
+    fn reward_terms(&self) -> &'static [&'static str] {
+        (**self).reward_terms()
+    }
+    fn horizon(&self) -> usize {
+        (**self).horizon()
+    }
+    fn label_schemes(&self) -> &'static [LabelScheme] {
+        (**self).label_schemes()
+    }
+    fn labels(&self) -> Labels {
+        (**self).labels()
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        (**self).reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
+        (**self).step(action, obs)
+    }
+}

@@ -1,0 +1,257 @@
+//! A point mass in the maze: the same mazes, rewards, labels and lidar as the ant maze,
+//! with a 2-D force instead of the ant. It is not in the paper; it runs the whole MPHRL
+//! pipeline much faster, so tests and quick experiments can show decomposition and
+//! transfer in minutes.
+//!
+//! Dynamics: a disc of radius `radius` and mass `mass` on the floor, pushed by the force
+//! `max_force · clip(a, −1, 1)` [N] against viscous damping `damping` [N·s/m] (top speed
+//! max_force/damping), integrated with semi-implicit Euler in `substeps` steps of `dt`,
+//! stopped by the walls (axis by axis, so it slides along them).
+//!
+//! | obs index | meaning | unit |
+//! |---|---|---|
+//! | 0..R | lidar distances to the walls, ray k at angle 2πk/R from +x (R = `lidar.rays`, 4 by default: E, N, W, S) | m |
+//! | R, R+1 | unit vector from the mass to the goal (world x, y) | – |
+//! | R+2, R+3 | position x, y relative to the start | m |
+//! | R+4, R+5 | velocity x, y | m/s |
+//!
+//! | action index | meaning | unit |
+//! |---|---|---|
+//! | 0, 1 | force along world x, y, as a fraction of `max_force` (clipped to ±1) | – |
+//!
+//! Reward terms: `progress` = 50 × decrease of the path distance to the goal; `control` =
+//! −0.5‖a‖² (unclipped action). The episode terminates on success (path distance below
+//! the maze's success radius) and is truncated at `horizon` steps.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::{layout, maze_labels, Env, Info, LabelScheme, Labels, ObsRange, Step};
+use crate::maze::{Maze, WallBox};
+use crate::sim::{Lidar, LidarConfig, SimConfig, World};
+
+/// Parameters of the point-mass maze.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PointMazeConfig {
+    /// Episode horizon [steps].
+    pub horizon: usize,
+    /// Mass [kg].
+    pub mass: f32,
+    /// Radius of the disc [m] (the ant torso's).
+    pub radius: f32,
+    /// Force at |a| = 1 [N].
+    pub max_force: f32,
+    /// Viscous damping [N·s/m].
+    pub damping: f32,
+    /// Integration step [s].
+    pub dt: f32,
+    /// Integration steps per env step.
+    pub substeps: usize,
+    /// Weight of the path-distance decrease [1/m].
+    pub progress_weight: f32,
+    /// Weight of the control cost ‖a‖².
+    pub control_weight: f32,
+    /// Reset noise: uniform ±this on the start position [m] and ±this on the velocity [m/s].
+    pub reset_noise: f32,
+    /// Lidar layout.
+    pub lidar: LidarConfig,
+}
+
+impl Default for PointMazeConfig {
+    fn default() -> Self {
+        Self {
+            horizon: 500,
+            mass: 1.0,
+            radius: 0.25,
+            max_force: 5.0,
+            damping: 2.5,
+            dt: 0.01,
+            substeps: 5,
+            progress_weight: 50.0,
+            control_weight: 0.5,
+            reset_noise: 0.1,
+            lidar: LidarConfig::default(),
+        }
+    }
+}
+
+const REWARD_TERMS: [&str; 2] = ["progress", "control"];
+const SCHEMES: [LabelScheme; 5] = LabelScheme::ALL;
+
+/// The point-mass maze environment.
+pub struct PointMaze {
+    config: PointMazeConfig,
+    maze: Maze,
+    /// Walls only, for the lidar's ray casts.
+    world: World,
+    lidar: Lidar,
+    layout: Vec<ObsRange>,
+    pos: [f32; 2],
+    vel: [f32; 2],
+    distance: f32,
+    steps: usize,
+}
+
+impl PointMaze {
+    /// The point mass in `maze`.
+    pub fn new(maze: Maze, config: PointMazeConfig) -> Self {
+        let mut world = World::new(&SimConfig::default());
+        world.add_walls(maze.walls(), 1.0);
+        world.refresh_collisions();
+        let lidar = Lidar::new(&config.lidar);
+        let layout = layout(&[
+            ("lidar", lidar.len()),
+            ("goal_direction", 2),
+            ("position", 2),
+            ("velocity", 2),
+        ]);
+        let start = maze.start();
+        let distance = maze.path_distance(start);
+        Self {
+            config,
+            maze,
+            world,
+            lidar,
+            layout,
+            pos: start,
+            vel: [0.0; 2],
+            distance,
+            steps: 0,
+        }
+    }
+
+    /// The maze.
+    pub fn maze(&self) -> &Maze {
+        &self.maze
+    }
+
+    /// Current position [m, world xy].
+    pub fn position(&self) -> [f32; 2] {
+        self.pos
+    }
+
+    fn observe(&self, obs: &mut [f32]) {
+        let r = self.lidar.len();
+        self.lidar.scan(&self.world, self.pos, 0.0, &mut obs[..r]);
+        let g = self.maze.goal();
+        let (dx, dy) = (g[0] - self.pos[0], g[1] - self.pos[1]);
+        let n = (dx * dx + dy * dy).sqrt().max(1e-6);
+        let s = self.maze.start();
+        obs[r..r + 6].copy_from_slice(&[
+            dx / n,
+            dy / n,
+            self.pos[0] - s[0],
+            self.pos[1] - s[1],
+            self.vel[0],
+            self.vel[1],
+        ]);
+    }
+
+    /// Moves along one axis by `delta`, stopping at the first wall the disc would enter.
+    fn move_axis(&mut self, axis: usize, delta: f32) {
+        let r = self.config.radius;
+        let mut p = self.pos;
+        p[axis] += delta;
+        for w in self.maze.walls() {
+            if overlaps(w, p, r) {
+                // Stop against the wall face on the side the disc came from.
+                let face = if delta > 0.0 {
+                    w.center[axis] - w.half_extents[axis] - r
+                } else {
+                    w.center[axis] + w.half_extents[axis] + r
+                };
+                p[axis] = if delta > 0.0 {
+                    face.min(p[axis])
+                } else {
+                    face.max(p[axis])
+                };
+                self.vel[axis] = 0.0;
+            }
+        }
+        self.pos = p;
+    }
+}
+
+/// Whether a disc of radius `r` at `p` overlaps the wall's footprint (as a box grown by r).
+fn overlaps(w: &WallBox, p: [f32; 2], r: f32) -> bool {
+    (p[0] - w.center[0]).abs() < w.half_extents[0] + r
+        && (p[1] - w.center[1]).abs() < w.half_extents[1] + r
+}
+
+impl Env for PointMaze {
+    fn observation_dim(&self) -> usize {
+        self.lidar.len() + 6
+    }
+    fn action_dim(&self) -> usize {
+        2
+    }
+    fn observation_layout(&self) -> &[ObsRange] {
+        &self.layout
+    }
+    fn reward_terms(&self) -> &'static [&'static str] {
+        &REWARD_TERMS
+    }
+    fn horizon(&self) -> usize {
+        self.config.horizon
+    }
+    fn label_schemes(&self) -> &'static [LabelScheme] {
+        &SCHEMES
+    }
+
+    fn labels(&self) -> Labels {
+        maze_labels(&self.maze, self.pos, self.vel)
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let e = self.config.reset_noise;
+        let s = self.maze.start();
+        let mut noise = || rng.random_range(-e..=e);
+        self.pos = [s[0] + noise(), s[1] + noise()];
+        self.vel = [noise(), noise()];
+        self.distance = self.maze.path_distance(self.pos);
+        self.steps = 0;
+        self.observe(obs);
+    }
+
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
+        let c = &self.config;
+        let labels = self.labels();
+        let force = [
+            c.max_force * action[0].clamp(-1.0, 1.0),
+            c.max_force * action[1].clamp(-1.0, 1.0),
+        ];
+        let (dt, mass, damping) = (c.dt, c.mass, c.damping);
+        for _ in 0..c.substeps {
+            for axis in 0..2 {
+                self.vel[axis] += (force[axis] - damping * self.vel[axis]) / mass * dt;
+            }
+            for axis in 0..2 {
+                self.move_axis(axis, self.vel[axis] * dt);
+            }
+        }
+        self.steps += 1;
+        let distance = self.maze.path_distance(self.pos);
+        let progress = self.config.progress_weight * (self.distance - distance);
+        self.distance = distance;
+        let control = -self.config.control_weight * (action[0].powi(2) + action[1].powi(2));
+        let success = distance < self.maze.success_radius();
+        self.observe(obs);
+        Step {
+            reward: progress + control,
+            terminated: success,
+            truncated: !success && self.steps >= self.config.horizon,
+            info: Info {
+                success,
+                failure: None,
+                labels,
+                position: [self.pos[0], self.pos[1], 0.0],
+                velocity: [self.vel[0], self.vel[1], 0.0],
+                path_distance: distance,
+                reward_terms: [progress, control, 0.0, 0.0],
+            },
+        }
+    }
+}

@@ -1,0 +1,661 @@
+//! The MPHRL agent, Algorithm 1 for one task: roll out the mixture policy, estimate
+//! advantages, optimize L^PG over the subpolicies and L^BL over the value baseline with
+//! PPO, then optimize L^GC over the gating controller against the posterior over model
+//! primitives. With `method = ppo` it is the paper's PPO baseline: one Gaussian policy,
+//! no gating controller, no model primitives.
+
+use nalgebra::DMatrix;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::gating::{self, GatingController, Posterior};
+use super::model_primitive::{HandDesigned, Learned, ModelPrimitives, Transitions};
+use super::policy::{mixture, MixturePolicy};
+use super::ppo::{self, gae, gather_columns, PpoBatch, PpoConfig, PpoLearner, PpoStats, Rollout};
+use crate::env::{EpisodeSummary, Env, LabelScheme, VecEnv};
+use crate::nn::{categorical, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace, NnError, NormalizerConfig, RunningNormalizer};
+
+/// MPHRL, or the PPO baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Mixture of subpolicies with a gating controller trained from model primitives.
+    Mphrl,
+    /// A single Gaussian policy (the paper's baseline).
+    Ppo,
+}
+
+/// How the mixture weights are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GatingMode {
+    /// The gating controller's probabilities (the paper).
+    Soft,
+    /// A one-hot of the gating controller's most probable primitive.
+    Hard,
+    /// A one-hot of the true region label (the oracle ablation; the controller still trains).
+    Oracle,
+}
+
+/// Which model primitives score the transitions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PrimitivesConfig {
+    /// Noisy copies of the true next state (the paper's controlled experiments).
+    HandDesigned {
+        /// σ inside the primitive's region.
+        sigma_inside: f32,
+        /// σ outside it.
+        sigma_outside: f32,
+    },
+    /// Learned prediction networks loaded from a file (`mphrl learn-primitives`).
+    Learned {
+        /// The primitives file.
+        file: std::path::PathBuf,
+    },
+}
+
+/// The gating controller's hyperparameters and switches.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GatingConfig {
+    /// Soft (paper), hard or oracle mixture weights.
+    pub mode: GatingMode,
+    /// Decoupled (Eq. 8, paper) or coupled (Eq. 1) posterior.
+    pub posterior: Posterior,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Base learning rate on the source (first) task: one full-batch step per iteration.
+    pub lr_source: f32,
+    /// Base learning rate on later tasks.
+    pub lr_target: f32,
+    /// Passes over the batch (in PPO-sized minibatches) per iteration on later tasks.
+    pub epochs_target: usize,
+    /// The authors' safety filter on later tasks: samples whose gating cross-entropy is at
+    /// least this are left out of the subpolicy update (`None`: off).
+    pub safety_filter: Option<f32>,
+}
+
+impl Default for GatingConfig {
+    fn default() -> Self {
+        Self {
+            mode: GatingMode::Soft,
+            posterior: Posterior::Decoupled,
+            hidden: vec![64, 64],
+            lr_source: 1e-3,
+            lr_target: 3e-3,
+            epochs_target: 10,
+            safety_filter: Some(20.0),
+        }
+    }
+}
+
+/// Everything that defines the agent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AgentConfig {
+    /// MPHRL or the PPO baseline.
+    pub method: Method,
+    /// The regions of specialization (and so K, the number of primitives/subpolicies).
+    pub labels: LabelScheme,
+    /// The model primitives.
+    pub primitives: PrimitivesConfig,
+    /// Hidden layers of each subpolicy (MPHRL 16, 16; the PPO baseline 64, 64).
+    pub policy_hidden: Vec<usize>,
+    /// Hidden layers of the value baseline.
+    pub value_hidden: Vec<usize>,
+    /// Gating controller.
+    pub gating: GatingConfig,
+    /// PPO.
+    pub ppo: PpoConfig,
+    /// Observation normalizer.
+    pub normalizer: NormalizerConfig,
+}
+
+impl Default for AgentConfig {
+    fn default() -> Self {
+        Self {
+            method: Method::Mphrl,
+            labels: LabelScheme::Corridor,
+            primitives: PrimitivesConfig::HandDesigned {
+                sigma_inside: 0.0,
+                sigma_outside: 0.5,
+            },
+            policy_hidden: vec![16, 16],
+            value_hidden: vec![64, 64],
+            gating: GatingConfig::default(),
+            ppo: PpoConfig::default(),
+            normalizer: NormalizerConfig::default(),
+        }
+    }
+}
+
+impl AgentConfig {
+    /// Number of subpolicies: K of the label scheme for MPHRL, 1 for PPO.
+    pub fn num_subpolicies(&self) -> usize {
+        match self.method {
+            Method::Mphrl => self.labels.num_labels(),
+            Method::Ppo => 1,
+        }
+    }
+}
+
+/// Where the agent is in its task (drives the schedules).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskProgress {
+    /// Whether this is the first (source) task of the sequence.
+    pub source_task: bool,
+    /// Environment steps taken in this task before this iteration.
+    pub timesteps: u64,
+    /// The task's step budget (the annealing horizon).
+    pub budget: u64,
+}
+
+/// What one iteration measured.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct IterationStats {
+    /// Episodes that ended during the iteration.
+    pub episodes: usize,
+    /// Fraction of them that succeeded (0 when none ended).
+    pub success_rate: f32,
+    /// Mean return of the ended episodes (NaN when none ended).
+    pub mean_return: f32,
+    /// Mean length of the ended episodes.
+    pub mean_length: f32,
+    /// PPO health numbers.
+    pub ppo: PpoStats,
+    /// Mean gating cross-entropy against the posterior (after the gating update).
+    pub gating_loss: f32,
+    /// Fraction of samples where the mixture's most probable primitive equals the true
+    /// label (NaN for the PPO baseline).
+    pub gating_accuracy: f32,
+    /// Learning-rate multiplier used.
+    pub lr_mult: f32,
+}
+
+/// The random streams of an agent (each seeded from the run seed and a purpose).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AgentRngs {
+    /// Network initializations.
+    pub init: ChaCha8Rng,
+    /// Acting, one per actor.
+    pub act: Vec<ChaCha8Rng>,
+    /// Model-primitive noise.
+    pub noise: ChaCha8Rng,
+    /// Minibatch shuffling.
+    pub shuffle: ChaCha8Rng,
+}
+
+/// Stream numbers of the purposes (actors use `ACT + actor`).
+const INIT: u64 = 1;
+const NOISE: u64 = 2;
+const SHUFFLE: u64 = 3;
+const ACT: u64 = 1000;
+
+fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(purpose);
+    r
+}
+
+/// The agent: subpolicies, gating controller, value baseline, normalizers and optimizers.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Agent {
+    /// Its configuration.
+    pub config: AgentConfig,
+    /// Observation size.
+    pub obs_dim: usize,
+    /// Action size.
+    pub act_dim: usize,
+    /// The subpolicies.
+    pub policy: MixturePolicy,
+    /// The gating controller (MPHRL only).
+    pub gating: Option<GatingController>,
+    /// The value baseline.
+    pub value: Mlp,
+    /// Normalizer of the networks' inputs.
+    pub normalizer: RunningNormalizer,
+    /// Running statistics of the raw next states (the model primitives' Σ).
+    pub next_state_stats: RunningNormalizer,
+    /// Adam per subpolicy network.
+    pub policy_opt: Vec<Adam>,
+    /// Adam per subpolicy log-std.
+    pub log_std_opt: Vec<Adam>,
+    /// Adam of the value network.
+    pub value_opt: Adam,
+    /// Adam of the gating controller.
+    pub gating_opt: Option<Adam>,
+    /// Learned model primitives, when configured (loaded once).
+    pub learned_primitives: Option<Learned>,
+    /// Random streams.
+    pub rngs: AgentRngs,
+}
+
+/// Errors building an agent.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// A network or optimizer setting is invalid.
+    #[error(transparent)]
+    Nn(#[from] NnError),
+    /// The learned model primitives could not be loaded.
+    #[error(transparent)]
+    Primitives(#[from] super::model_primitive::PrimitiveFileError),
+    /// The learned primitives file holds another number of primitives than the scheme.
+    #[error("{file}: holds {found} primitives, the label scheme {scheme:?} needs {expected}")]
+    PrimitiveCount {
+        /// The file.
+        file: String,
+        /// Primitives in the file.
+        found: usize,
+        /// Primitives needed.
+        expected: usize,
+        /// The scheme.
+        scheme: LabelScheme,
+    },
+}
+
+impl Agent {
+    /// A fresh agent for observations of `obs_dim` and actions of `act_dim`, acting for
+    /// `config.ppo.actors` actors, with every random stream derived from `seed`.
+    pub fn new(config: AgentConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self, AgentError> {
+        let mut rngs = AgentRngs {
+            init: stream(seed, INIT),
+            act: (0..config.ppo.actors as u64).map(|a| stream(seed, ACT + a)).collect(),
+            noise: stream(seed, NOISE),
+            shuffle: stream(seed, SHUFFLE),
+        };
+        let k = config.num_subpolicies();
+        let policy = MixturePolicy::new(k, obs_dim, act_dim, &config.policy_hidden, &mut rngs.init)?;
+        let learned_primitives = match (&config.method, &config.primitives) {
+            (Method::Mphrl, PrimitivesConfig::Learned { file }) => {
+                let l = Learned::load(file, obs_dim, act_dim)?;
+                if l.nets.len() != k {
+                    return Err(AgentError::PrimitiveCount {
+                        file: file.display().to_string(),
+                        found: l.nets.len(),
+                        expected: k,
+                        scheme: config.labels,
+                    });
+                }
+                Some(l)
+            }
+            _ => None,
+        };
+        let value_sizes: Vec<usize> = std::iter::once(obs_dim)
+            .chain(config.value_hidden.iter().copied())
+            .chain(std::iter::once(1))
+            .collect();
+        let adam = AdamConfig {
+            eps: config.ppo.adam_eps,
+            max_grad_norm: config.ppo.max_grad_norm,
+            ..AdamConfig::default()
+        };
+        let mut agent = Self {
+            obs_dim,
+            act_dim,
+            policy_opt: policy.subpolicies.iter().map(|p| Adam::new(p.num_params(), adam)).collect::<Result<_, _>>()?,
+            log_std_opt: (0..k).map(|_| Adam::new(act_dim, adam)).collect::<Result<_, _>>()?,
+            value: Mlp::new(&value_sizes, Init::NormC(1.0), &mut rngs.init)?,
+            value_opt: Adam::new(1, adam)?,
+            policy,
+            gating: None,
+            gating_opt: None,
+            normalizer: RunningNormalizer::new(obs_dim, config.normalizer)?,
+            next_state_stats: RunningNormalizer::new(obs_dim, NormalizerConfig { std_floor: 1e-3, clip: f32::MAX })?,
+            learned_primitives,
+            rngs,
+            config,
+        };
+        agent.reset_task_parts(true)?;
+        Ok(agent)
+    }
+
+    /// RESET of Algorithm 2: re-initializes the value baseline, the observation
+    /// normalizer, the optimizers and (if `reset_gating`) the gating controller and its
+    /// target; the subpolicies are kept.
+    pub fn reset_task_parts(&mut self, reset_gating: bool) -> Result<(), AgentError> {
+        let c = &self.config;
+        let adam = AdamConfig {
+            eps: c.ppo.adam_eps,
+            max_grad_norm: c.ppo.max_grad_norm,
+            ..AdamConfig::default()
+        };
+        let sizes = self.value.sizes().to_vec();
+        self.value = Mlp::new(&sizes, Init::NormC(1.0), &mut self.rngs.init)?;
+        self.value_opt = Adam::new(self.value.num_params(), adam)?;
+        self.policy_opt.iter_mut().for_each(Adam::reset);
+        self.log_std_opt.iter_mut().for_each(Adam::reset);
+        self.normalizer.reset();
+        if c.method == Method::Mphrl {
+            if reset_gating || self.gating.is_none() {
+                let k = c.num_subpolicies();
+                self.gating = Some(GatingController::new(self.obs_dim, k, &c.gating.hidden, &mut self.rngs.init)?);
+            }
+            let n = self.gating.as_ref().map_or(0, |g| g.net.num_params());
+            self.gating_opt = Some(Adam::new(n, adam)?);
+        }
+        Ok(())
+    }
+
+    /// Re-initializes the subpolicies (the "re-initialize subpolicies" ablation).
+    pub fn reinit_subpolicies(&mut self) -> Result<(), AgentError> {
+        let c = &self.config;
+        self.policy = MixturePolicy::new(c.num_subpolicies(), self.obs_dim, self.act_dim, &c.policy_hidden, &mut self.rngs.init)?;
+        Ok(())
+    }
+
+    /// Rolls out `steps_per_actor` steps on every actor of `envs` (which keeps its
+    /// episodes across iterations) and returns the experience and the episodes that ended.
+    pub fn collect<E: Env>(&mut self, envs: &mut VecEnv<E>) -> (Rollout, Vec<EpisodeSummary>) {
+        let (n, t_len) = (envs.len(), self.config.ppo.steps_per_actor);
+        let (d, ad, k) = (self.obs_dim, self.act_dim, self.config.num_subpolicies());
+        let scheme = self.config.labels;
+        let kl = scheme.num_labels();
+        let m = n * t_len;
+        let mut r = Rollout {
+            actors: n,
+            steps: t_len,
+            obs: DMatrix::zeros(d, m),
+            next_obs: DMatrix::zeros(d, m),
+            actions: DMatrix::zeros(ad, m),
+            labels: DMatrix::zeros(kl, m),
+            rewards: vec![0.0; m],
+            terminated: vec![false; m],
+            truncated: vec![false; m],
+            last_obs: DMatrix::zeros(d, n),
+        };
+        let mut episodes = Vec::new();
+        let mut ws = MlpWorkspace::new(&self.policy.subpolicies[0]);
+        let mut gws = self.gating.as_ref().map(|g| MlpWorkspace::new(&g.net));
+        let mut x = vec![0.0; d];
+        let mut logits = vec![0.0; k];
+        let mut probs = vec![1.0; k];
+        let mut mean = vec![0.0; ad];
+        let mut actions = vec![0.0; n * ad];
+        for t in 0..t_len {
+            for a in 0..n {
+                let o = &envs.observations()[a * d..(a + 1) * d];
+                let i = a * t_len + t;
+                r.obs.column_mut(i).copy_from_slice(o);
+                self.normalizer.normalize(o, &mut x);
+                if let (Some(g), Some(gws)) = (&self.gating, gws.as_mut()) {
+                    match self.config.gating.mode {
+                        GatingMode::Soft => g.probs(&x, gws, &mut logits, &mut probs),
+                        GatingMode::Hard => {
+                            g.probs(&x, gws, &mut logits, &mut probs);
+                            one_hot(argmax(&probs), &mut probs);
+                        }
+                        GatingMode::Oracle => {
+                            let label = envs.labels(a).hard(scheme).unwrap_or(0);
+                            one_hot(label, &mut probs);
+                        }
+                    }
+                }
+                let act = &mut actions[a * ad..(a + 1) * ad];
+                self.policy.act(&x, &probs, &mut ws, &mut mean, &mut self.rngs.act[a], act);
+            }
+            let steps = envs.step(&actions);
+            for a in 0..n {
+                let i = a * t_len + t;
+                let s = &steps[a];
+                r.actions.column_mut(i).copy_from_slice(&actions[a * ad..(a + 1) * ad]);
+                r.rewards[i] = s.step.reward;
+                r.terminated[i] = s.step.terminated;
+                r.truncated[i] = s.step.truncated;
+                if let Some(mask) = s.step.info.labels.mask(scheme) {
+                    r.labels.column_mut(i).copy_from_slice(mask);
+                }
+                if let Some(e) = s.episode {
+                    episodes.push(e);
+                }
+            }
+            for a in 0..n {
+                let i = a * t_len + t;
+                let ended = steps[a].episode.is_some();
+                let next = if ended { envs.final_observation(a) } else { &envs.observations()[a * d..(a + 1) * d] };
+                r.next_obs.column_mut(i).copy_from_slice(next);
+            }
+        }
+        for a in 0..n {
+            r.last_obs.column_mut(a).copy_from_slice(&envs.observations()[a * d..(a + 1) * d]);
+        }
+        (r, episodes)
+    }
+
+    fn normalize_matrix(&self, raw: &DMatrix<f32>) -> DMatrix<f32> {
+        let mut out = DMatrix::zeros(raw.nrows(), raw.ncols());
+        for (src, dst) in raw.column_iter().zip(out.column_iter_mut()) {
+            let mut dst = dst;
+            self.normalizer.normalize(src.as_slice(), dst.as_mut_slice());
+        }
+        out
+    }
+
+    fn values(&self, x: &DMatrix<f32>) -> Vec<f32> {
+        let mut cache = MlpCache::default();
+        self.value.forward(x, &mut cache);
+        cache.output().iter().copied().collect()
+    }
+
+    /// One update (the optimization lines of Algorithm 1) from `rollout`.
+    pub fn update(&mut self, rollout: &Rollout, episodes: &[EpisodeSummary], progress: TaskProgress) -> IterationStats {
+        let m = rollout.len();
+        let c = self.config.clone();
+        let k = c.num_subpolicies();
+        let frac = progress.timesteps as f32 / progress.budget.max(1) as f32;
+        let lr_mult = (1.0 - frac).max(c.ppo.anneal_floor);
+        let gating_mult = (1.0 - frac).max(0.0);
+
+        // Values with the statistics the policy acted with, then GAE.
+        let x_old = self.normalize_matrix(&rollout.obs);
+        let values = self.values(&x_old);
+        let boot: Vec<usize> = (0..m)
+            .filter(|&i| rollout.truncated[i] || (i + 1) % rollout.steps == 0)
+            .filter(|&i| !rollout.terminated[i])
+            .collect();
+        let mut next_values = vec![0.0; m];
+        if !boot.is_empty() {
+            let mut nx = DMatrix::zeros(0, 0);
+            gather_columns(&rollout.next_obs, &boot, &mut nx);
+            let v = self.values(&self.normalize_matrix(&nx));
+            for (&i, v) in boot.iter().zip(v) {
+                next_values[i] = v;
+            }
+        }
+        let (advantages, returns) = gae(rollout, &values, &next_values, c.ppo.gamma, c.ppo.lambda);
+
+        // The normalizer and Σ learn from this batch before the gradient steps (the
+        // authors' order); old log-probabilities are re-evaluated with the new statistics.
+        self.normalizer.update(rollout.obs.as_slice());
+        self.next_state_stats.update(rollout.next_obs.as_slice());
+        let x = self.normalize_matrix(&rollout.obs);
+
+        // Mixture weights used by PPO (fixed during its epochs).
+        let mut log_g = DMatrix::zeros(k, m);
+        let mut gating_cache = MlpCache::default();
+        if let Some(g) = &self.gating {
+            gating::log_probs(&g.net, &x, &mut gating_cache, &mut log_g);
+            match c.gating.mode {
+                GatingMode::Soft => {}
+                GatingMode::Hard => hard_columns(&mut log_g, None),
+                GatingMode::Oracle => hard_columns(&mut log_g, Some(&rollout.labels)),
+            }
+        }
+        let gating_accuracy = match &self.gating {
+            Some(_) => accuracy(&log_g, &rollout.labels),
+            None => f32::NAN,
+        };
+        let mut caches = Vec::new();
+        let mut log_n = DMatrix::zeros(0, 0);
+        let mut old_log_pi = Vec::new();
+        let mut resp = DMatrix::zeros(0, 0);
+        self.policy.log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
+        mixture(&log_g, &log_n, &mut old_log_pi, &mut resp);
+
+        // Posterior over model primitives (decoupled: before the PPO update).
+        let mut log_lik = DMatrix::zeros(0, 0);
+        let mut log_prior = DMatrix::zeros(0, 0);
+        let mut post = DMatrix::zeros(0, 0);
+        if let Some(g) = &self.gating {
+            let t = Transitions {
+                obs: &rollout.obs,
+                actions: &rollout.actions,
+                next_obs: &rollout.next_obs,
+                labels: &rollout.labels,
+            };
+            let std = self.next_state_stats.std().to_vec();
+            match &self.learned_primitives {
+                Some(l) => l.log_likelihoods(&t, &std, &mut self.rngs.noise, &mut log_lik),
+                None => {
+                    let PrimitivesConfig::HandDesigned { sigma_inside, sigma_outside } = c.primitives else {
+                        unreachable!("learned primitives are loaded at construction")
+                    };
+                    HandDesigned { k, sigma_inside, sigma_outside }.log_likelihoods(&t, &std, &mut self.rngs.noise, &mut log_lik)
+                }
+            }
+            gating::log_probs(&g.target, &x, &mut MlpCache::default(), &mut log_prior);
+            gating::posterior(&log_prior, &log_lik, None, &mut post);
+        }
+
+        // Safety filter (later tasks): leave out samples the gating controller gets badly wrong.
+        let mask: Option<Vec<bool>> = match (&self.gating, c.gating.safety_filter) {
+            (Some(_), Some(limit)) if !progress.source_task => {
+                let logits = gating_cache.output();
+                Some(
+                    (0..m)
+                        .map(|i| categorical::cross_entropy(logits.column(i).as_slice(), post.column(i).as_slice()) < limit)
+                        .collect(),
+                )
+            }
+            _ => None,
+        };
+
+        let lr = c.ppo.lr * lr_mult;
+        let clip = c.ppo.clip * lr_mult;
+        let ppo_stats = ppo::update(
+            &mut PpoLearner {
+                policy: &mut self.policy,
+                policy_opt: &mut self.policy_opt,
+                log_std_opt: &mut self.log_std_opt,
+                value: &mut self.value,
+                value_opt: &mut self.value_opt,
+            },
+            &PpoBatch {
+                x: &x,
+                actions: &rollout.actions,
+                log_gating: &log_g,
+                old_log_pi: &old_log_pi,
+                advantages: &advantages,
+                returns: &returns,
+                values: &values,
+                policy_mask: mask.as_deref(),
+            },
+            &c.ppo,
+            lr,
+            clip,
+            &mut self.rngs.shuffle,
+        );
+
+        // Gating controller: cross-entropy against the posterior, then refresh the target.
+        let mut gating_loss = f32::NAN;
+        if let (Some(g), Some(opt)) = (self.gating.as_mut(), self.gating_opt.as_mut()) {
+            if c.gating.posterior == Posterior::Coupled {
+                // Eq. 1 with the just-updated subpolicies (the authors' `stable_old`).
+                self.policy.log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
+                gating::posterior(&log_prior, &log_lik, Some(&log_n), &mut post);
+            }
+            let mut grad = vec![0.0; g.net.num_params()];
+            let mut d_logits = DMatrix::zeros(0, 0);
+            let mut cache = MlpCache::default();
+            if progress.source_task {
+                let lr = c.gating.lr_source * gating_mult;
+                g.net.forward(&x, &mut cache);
+                gating_loss = gating::cross_entropy_step(&g.net, &mut cache, &post, &mut grad, &mut d_logits);
+                opt.step(g.net.params_mut(), &grad, lr);
+            } else {
+                let lr = c.gating.lr_target * gating_mult;
+                let mb = c.ppo.minibatch_size().min(m);
+                let mut order: Vec<usize> = (0..m).collect();
+                let (mut xb, mut tb) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+                let (mut total, mut steps) = (0.0, 0);
+                for _ in 0..c.gating.epochs_target {
+                    order.shuffle(&mut self.rngs.shuffle);
+                    for idx in order.chunks_exact(mb) {
+                        gather_columns(&x, idx, &mut xb);
+                        gather_columns(&post, idx, &mut tb);
+                        grad.fill(0.0);
+                        g.net.forward(&xb, &mut cache);
+                        total += gating::cross_entropy_step(&g.net, &mut cache, &tb, &mut grad, &mut d_logits);
+                        steps += 1;
+                        opt.step(g.net.params_mut(), &grad, lr);
+                    }
+                }
+                gating_loss = total / steps.max(1) as f32;
+            }
+            g.refresh_target();
+        }
+
+        let ended = episodes.len();
+        let mean = |f: &dyn Fn(&EpisodeSummary) -> f32| {
+            if ended == 0 {
+                f32::NAN
+            } else {
+                episodes.iter().map(f).sum::<f32>() / ended as f32
+            }
+        };
+        IterationStats {
+            episodes: ended,
+            success_rate: if ended == 0 { 0.0 } else { mean(&|e| e.success as u8 as f32) },
+            mean_return: mean(&|e| e.episode_return),
+            mean_length: mean(&|e| e.length as f32),
+            ppo: ppo_stats,
+            gating_loss,
+            gating_accuracy,
+            lr_mult,
+        }
+    }
+}
+
+fn argmax(v: &[f32]) -> usize {
+    v.iter()
+        .enumerate()
+        .fold((0, f32::NEG_INFINITY), |b, (i, &x)| if x > b.1 { (i, x) } else { b })
+        .0
+}
+
+fn one_hot(k: usize, out: &mut [f32]) {
+    out.fill(0.0);
+    out[k] = 1.0;
+}
+
+/// log of a one-hot: 0 at the chosen row, a very negative number elsewhere (so the
+/// mixture ignores the other subpolicies).
+const LOG_ZERO: f32 = -1e9;
+
+/// Replaces each column of log-probabilities by the log of a one-hot: of its argmax, or
+/// of the argmax of `labels` (the oracle).
+fn hard_columns(log_g: &mut DMatrix<f32>, labels: Option<&DMatrix<f32>>) {
+    for i in 0..log_g.ncols() {
+        let k = match labels {
+            Some(l) => argmax(l.column(i).as_slice()),
+            None => argmax(log_g.column(i).as_slice()),
+        };
+        for j in 0..log_g.nrows() {
+            log_g[(j, i)] = if j == k { 0.0 } else { LOG_ZERO };
+        }
+    }
+}
+
+/// Fraction of columns whose argmax agrees between the mixture weights and the labels.
+fn accuracy(log_g: &DMatrix<f32>, labels: &DMatrix<f32>) -> f32 {
+    let n = log_g.ncols();
+    if n == 0 || labels.nrows() != log_g.nrows() {
+        return f32::NAN;
+    }
+    let hits = (0..n)
+        .filter(|&i| argmax(log_g.column(i).as_slice()) == argmax(labels.column(i).as_slice()))
+        .count();
+    hits as f32 / n as f32
+}

@@ -1,0 +1,147 @@
+//! Physical facts of the Rapier ant against MuJoCo's (research/robot-specs.md): rest
+//! height, joint limits, determinism, static friction, no bounce, contact forces.
+
+use mphrl::env::ant::{AntBody, AntState};
+use mphrl::sim::SimConfig;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+
+const MASS: f32 = 0.91088;
+const G: f32 = 9.81;
+
+fn flat(sim: &SimConfig) -> AntBody {
+    AntBody::new(sim, &[], [0.0, 0.0])
+}
+
+/// Lets the ant settle under zero action for `seconds`.
+fn settle(ant: &mut AntBody, seconds: f32, sim: &SimConfig) {
+    let steps = (seconds / sim.env_dt()).round() as usize;
+    for _ in 0..steps {
+        ant.step(&[0.0; 8]);
+    }
+}
+
+#[test]
+fn rest_height_after_five_seconds_matches_mujoco() {
+    for sim in [SimConfig::default(), mphrl::bench::fast_sim()] {
+        let mut ant = flat(&sim);
+        ant.reset(0, 0.0);
+        settle(&mut ant, 5.0, &sim);
+        let z = ant.state().position.z;
+        assert!((0.36..=0.39).contains(&z), "rest height {z} m with {sim:?}");
+    }
+}
+
+#[test]
+fn contact_forces_carry_the_weight_at_rest() {
+    let sim = SimConfig::default();
+    let mut ant = flat(&sim);
+    ant.reset(0, 0.0);
+    settle(&mut ant, 3.0, &sim);
+    let f: [f32; 3] = std::array::from_fn(|k| ant.contact_forces().iter().map(|w| w[3 + k]).sum());
+    assert!((f[2] - MASS * G).abs() < 0.05 * MASS * G, "vertical contact force {f:?}");
+    assert!(f[0].abs() < 0.05 && f[1].abs() < 0.05, "horizontal contact force {f:?}");
+}
+
+#[test]
+fn joint_limits_hold_under_random_actions() {
+    let sim = SimConfig::default();
+    let mut ant = flat(&sim);
+    let limits: Vec<[f32; 2]> = ant.robot().joints.iter().map(|j| j.limits.unwrap()).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut worst = 0.0f32;
+    for episode in 0..4 {
+        ant.reset(episode, 0.1);
+        for _ in 0..200 {
+            let a: [f32; 8] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            ant.step(&a);
+            for (q, [lo, hi]) in ant.state().q.iter().zip(&limits) {
+                worst = worst.max(lo - q).max(q - hi);
+            }
+            if !(0.2..=1.0).contains(&ant.state().position.z) {
+                break;
+            }
+        }
+    }
+    assert!(worst.to_degrees() < 4.0, "worst limit violation {:.2} deg", worst.to_degrees());
+}
+
+#[test]
+fn same_seed_gives_bit_identical_trajectories() {
+    let sim = SimConfig::default();
+    let run = || {
+        let mut ant = flat(&sim);
+        ant.reset(11, 0.1);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut states = Vec::new();
+        for _ in 0..100 {
+            let a: [f32; 8] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            ant.step(&a);
+            states.push(ant.state());
+        }
+        states
+    };
+    let (a, b) = (run(), run());
+    let bits = |s: &AntState| {
+        let mut v: Vec<u32> = s.q.iter().chain(&s.qd).map(|x| x.to_bits()).collect();
+        v.extend(s.position.to_array().map(f32::to_bits));
+        v.extend(s.linvel.to_array().map(f32::to_bits));
+        v
+    };
+    assert!(a.iter().zip(&b).all(|(x, y)| bits(x) == bits(y)));
+}
+
+/// Pushes the resting ant's torso horizontally with `force` N for one second; returns
+/// how far it moved [m].
+fn push(force: f32) -> f32 {
+    let sim = SimConfig::default();
+    let mut ant = flat(&sim);
+    ant.reset(0, 0.0);
+    settle(&mut ant, 3.0, &sim);
+    let x0 = ant.state().position.x;
+    let root = ant.robot().root;
+    for _ in 0..(1.0 / sim.dt) as usize {
+        ant.world_mut()
+            .step_with(|bodies| bodies[root].add_force(Vector::new(force, 0.0, 0.0), true));
+    }
+    ant.state().position.x - x0
+}
+
+#[test]
+fn static_friction_holds_below_mu_m_g_and_not_above() {
+    let mu_m_g = 1.0 * MASS * G;
+    let held = push(0.8 * mu_m_g);
+    let slid = push(1.2 * mu_m_g);
+    assert!(held.abs() < 0.01, "0.8 mu m g moved the ant {held} m");
+    assert!(slid > 0.2, "1.2 mu m g moved the ant only {slid} m");
+}
+
+/// Drops the ant at `speed` m/s onto the floor; returns the largest upward torso speed.
+fn rebound(sim: &SimConfig, speed: f32) -> f32 {
+    let mut ant = flat(sim);
+    let mut s = ant.start_state().clone();
+    s.position.z = 0.45;
+    s.linvel = Vector::new(0.0, 0.0, -speed);
+    ant.set_state(&s);
+    let mut best = f32::NEG_INFINITY;
+    for _ in 0..(1.0 / sim.dt) as usize {
+        ant.world_mut().step_with(|_| {});
+        best = best.max(ant.state().linvel.z);
+    }
+    best
+}
+
+#[test]
+fn dropped_ant_does_not_bounce() {
+    let v = rebound(&SimConfig::default(), 3.0);
+    assert!(v < 0.1, "rebound {v} m/s");
+    // Rapier's default contacts (30 Hz, damping ratio 10) do bounce: the reason for ours.
+    let rapier = SimConfig {
+        contact_frequency: 30.0,
+        contact_damping_ratio: 10.0,
+        contact_skin: 0.0,
+        ..SimConfig::default()
+    };
+    assert!(rebound(&rapier, 3.0) > 0.3);
+}

@@ -1,0 +1,167 @@
+//! Environments: lidar against hand-computed distances, the point maze's dynamics and
+//! rewards, the ant maze's observation and labels, and the VecEnv's determinism.
+
+use mphrl::env::{AntMaze, AntMazeConfig, Env, LabelScheme, PointMaze, PointMazeConfig, VecEnv};
+use mphrl::maze::Maze;
+use mphrl::sim::{Lidar, LidarConfig, RayFrame, SimConfig, World};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn l_maze() -> Maze {
+    Maze::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/mazes/l-maze.toml")).unwrap()
+}
+
+fn wall_world(maze: &Maze) -> World {
+    let mut w = World::new(&SimConfig::default());
+    w.add_walls(maze.walls(), 1.0);
+    w.refresh_collisions();
+    w
+}
+
+#[test]
+fn lidar_reads_hand_computed_distances_in_the_l_maze() {
+    // Corridor width 6: the E corridor spans x in [-3, 15], y in [-3, 3]; the N corridor
+    // x in [9, 15], y in [-3, 15]. Rays: E, N, W, S.
+    let maze = l_maze();
+    let world = wall_world(&maze);
+    let lidar = Lidar::new(&LidarConfig::default());
+    let mut d = [0.0; 4];
+    let close = |d: [f32; 4], e: [f32; 4]| d.iter().zip(e).all(|(a, b)| (a - b).abs() < 1e-3);
+    lidar.scan(&world, [0.0, 0.0], 0.0, &mut d);
+    assert!(close(d, [15.0, 3.0, 3.0, 3.0]), "{d:?}");
+    lidar.scan(&world, [12.0, 0.0], 0.0, &mut d);
+    assert!(close(d, [3.0, 15.0, 15.0, 3.0]), "{d:?}");
+    lidar.scan(&world, [1.0, -1.0], 1.0, &mut d); // world frame ignores the yaw
+    assert!(close(d, [14.0, 4.0, 4.0, 2.0]), "{d:?}");
+
+    let turning = Lidar::new(&LidarConfig {
+        frame: RayFrame::Yaw,
+        ..LidarConfig::default()
+    });
+    turning.scan(&world, [0.0, 0.0], std::f32::consts::FRAC_PI_2, &mut d);
+    assert!(close(d, [3.0, 3.0, 3.0, 15.0]), "{d:?}");
+
+    let short = Lidar::new(&LidarConfig {
+        max_range: 5.0,
+        rays: 8,
+        ..LidarConfig::default()
+    });
+    let mut d8 = [0.0; 8];
+    short.scan(&world, [0.0, 0.0], 0.0, &mut d8);
+    assert_eq!(d8[0], 5.0, "beyond the range reads max_range");
+    assert!((d8[1] - 3.0 * 2f32.sqrt()).abs() < 1e-3, "diagonal ray {d8:?}");
+}
+
+#[test]
+fn point_mass_stays_in_the_maze_and_reward_terms_add_up() {
+    let mut env = PointMaze::new(l_maze(), PointMazeConfig::default());
+    let mut obs = vec![0.0; env.observation_dim()];
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    env.reset(1, &mut obs);
+    for _ in 0..400 {
+        let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+        let s = env.step(&a, &mut obs);
+        assert!(env.maze().contains(env.position()), "left the free space at {:?}", env.position());
+        let sum: f32 = s.info.reward_terms.iter().sum();
+        assert!((sum - s.reward).abs() < 1e-4);
+        if s.terminated || s.truncated {
+            env.reset(2, &mut obs);
+        }
+    }
+}
+
+#[test]
+fn point_mass_driven_along_the_corridors_reaches_the_goal() {
+    let maze = l_maze();
+    let mut env = PointMaze::new(maze.clone(), PointMazeConfig::default());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let mut total = 0.0;
+    let start_distance = maze.path_distance(maze.start());
+    for t in 0..env.horizon() {
+        let p = env.position();
+        let target = if p[0] < 11.5 { [12.0, 0.0] } else { [12.0, 12.0] };
+        let a = [(target[0] - p[0]).clamp(-1.0, 1.0), (target[1] - p[1]).clamp(-1.0, 1.0)];
+        let s = env.step(&a, &mut obs);
+        total += s.info.reward_terms[0];
+        if s.terminated {
+            assert!(s.info.success, "terminated without success at step {t}");
+            // The progress terms telescope: 50 × (start distance − final distance).
+            let expect = 50.0 * (start_distance - s.info.path_distance);
+            assert!((total - expect).abs() < 0.5, "{total} vs {expect}");
+            assert_eq!(s.info.labels.hard(LabelScheme::Corridor), Some(1));
+            return;
+        }
+    }
+    panic!("the scripted point mass never reached the goal");
+}
+
+#[test]
+fn vec_env_results_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let envs = (0..4)
+            .map(|_| PointMaze::new(l_maze(), PointMazeConfig::default()))
+            .collect();
+        let mut v = VecEnv::new(envs, 7).with_threads(threads);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut trace = Vec::new();
+        for _ in 0..600 {
+            let a: Vec<f32> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let steps = v.step(&a).to_vec();
+            trace.extend(steps.iter().map(|s| s.step.reward.to_bits()));
+            trace.extend(v.observations().iter().map(|x| x.to_bits()));
+        }
+        trace
+    };
+    assert_eq!(run(1), run(2));
+
+    let ant_run = |threads: usize| {
+        let envs = (0..2)
+            .map(|_| AntMaze::new(l_maze(), AntMazeConfig::default()))
+            .collect();
+        let mut v = VecEnv::new(envs, 3).with_threads(threads);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut trace = Vec::new();
+        for _ in 0..40 {
+            let a: Vec<f32> = (0..16).map(|_| rng.random_range(-1.0..1.0)).collect();
+            v.step(&a);
+            trace.extend(v.observations().iter().map(|x| x.to_bits()));
+        }
+        trace
+    };
+    assert_eq!(ant_run(1), ant_run(2));
+}
+
+#[test]
+fn ant_maze_observation_layout_and_labels() {
+    let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
+    let dim = env.observation_dim();
+    let layout = env.observation_layout();
+    assert_eq!(layout.iter().map(|r| r.len).sum::<usize>(), dim);
+    assert_eq!(dim, 4 + 2 + 1 + 4 + 8 + 3 + 3 + 8 + 54);
+    let mut obs = vec![0.0; dim];
+    env.reset(0, &mut obs);
+    let z = layout.iter().find(|r| r.name == "torso_height").unwrap();
+    assert!((obs[z.start] - 0.75).abs() < 0.15);
+    let s = env.step(&[0.0; 8], &mut obs);
+    assert_eq!(s.info.labels.hard(LabelScheme::Corridor), Some(0), "the start corridor goes E");
+    assert_eq!(s.info.labels.hard(LabelScheme::HorizontalVertical), Some(0));
+    assert!(!s.terminated && !s.truncated);
+    assert!(obs.iter().all(|x| x.is_finite()));
+    let sum: f32 = s.info.reward_terms.iter().sum();
+    assert!((sum - s.reward).abs() < 1e-4);
+}
+
+#[test]
+fn ant_maze_reset_is_a_function_of_the_seed() {
+    let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
+    let mut a = vec![0.0; env.observation_dim()];
+    let mut b = a.clone();
+    env.reset(42, &mut a);
+    env.step(&[0.3; 8], &mut a);
+    env.reset(42, &mut b);
+    env.step(&[0.3; 8], &mut b);
+    assert_eq!(a, b);
+    env.reset(43, &mut b);
+    assert_ne!(a, b);
+}
