@@ -1,1 +1,2 @@
 //! mphrl
+pub mod nn;
