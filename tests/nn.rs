@@ -382,6 +382,8 @@ fn forward_one_equals_batched_forward() {
         (&[121, 16, 16, 8][..], Init::NormC(1.0)),
         (&[121, 64, 64, 8][..], Init::Glorot),
         (&[7, 2][..], Init::Glorot),
+        // Widths with a full 16-row block plus a remainder.
+        (&[5, 20, 33, 3][..], Init::NormC(1.0)),
     ] {
         let mlp = Mlp::new(sizes, init, &mut rng).unwrap();
         let x = uniform_matrix(mlp.input_dim(), 50, -3.0, 3.0, &mut rng);

@@ -311,24 +311,24 @@ impl Mlp {
     ///
     /// The cache is mutable because it also holds the per-layer error
     /// buffers, so repeated updates allocate nothing of their own.
-    pub fn backward<S: Storage<f32, Dyn, Dyn>>(
+    pub fn backward(
         &self,
         cache: &mut MlpCache,
-        d_out: &Matrix<f32, Dyn, Dyn, S>,
+        d_out: &DMatrix<f32>,
         grad: &mut [f32],
         mut d_input: Option<&mut DMatrix<f32>>,
     ) {
         let n = cache.input.ncols();
         assert_eq!(grad.len(), self.num_params(), "backward: gradient length");
-        assert_eq!(
-            cache.acts.len(),
-            self.num_layers(),
-            "backward: cache from another network"
-        );
-        assert_eq!(
-            cache.input.nrows(),
-            self.input_dim(),
-            "backward: cache from another network"
+        assert!(
+            cache.input.nrows() == self.input_dim()
+                && cache.acts.len() == self.num_layers()
+                && cache
+                    .acts
+                    .iter()
+                    .zip(&self.sizes[1..])
+                    .all(|(a, &rows)| a.nrows() == rows),
+            "backward: cache holds a forward pass of another network"
         );
         assert_eq!(
             d_out.shape(),
@@ -373,10 +373,10 @@ impl Mlp {
     /// `a_in` (`n_in × n`): adds dL/dW = δ·aᵀ and dL/db = Σ_columns δ into
     /// `grad`, and sets `d_prev` = Wᵀ·δ (dL/d a_in) when given, using
     /// `w_t` (at least `n_in·n_out` long) as scratch for Wᵀ.
-    fn layer_backward<S: Storage<f32, Dyn, Dyn>>(
+    fn layer_backward(
         &self,
         l: usize,
-        delta: &Matrix<f32, Dyn, Dyn, S>,
+        delta: &DMatrix<f32>,
         a_in: &DMatrix<f32>,
         grad: &mut [f32],
         d_prev: Option<&mut DMatrix<f32>>,
@@ -391,8 +391,8 @@ impl Mlp {
         DMatrixViewMut::from_slice(&mut grad[lay.weights.clone()], lay.n_out, lay.n_in)
             .gemm(1.0, delta, &a_t, 1.0);
         let db = &mut grad[lay.bias.clone()];
-        for col in delta.column_iter() {
-            for (g, d) in db.iter_mut().zip(col.iter()) {
+        for col in delta.as_slice().chunks_exact(lay.n_out) {
+            for (g, d) in db.iter_mut().zip(col) {
                 *g += d;
             }
         }
@@ -415,15 +415,40 @@ impl Mlp {
     }
 }
 
-/// `out = W·x + b` for a column-major `W` (`out.len() × x.len()`), as one
-/// axpy per input so the inner loop vectorizes without reassociation.
+/// Output rows accumulated together in [`affine`]: 16 f32 accumulators stay
+/// in registers (measured fastest for 16- and 64-unit layers).
+const BLOCK: usize = 16;
+
+/// `out = W·x + b` for a column-major `W` (`out.len() × x.len()`). For each
+/// block of output rows, one axpy per input into the block's accumulators:
+/// the loop vectorizes without reassociating any sum, so the result does not
+/// depend on the block size.
 #[inline]
 fn affine(w: &[f32], b: &[f32], x: &[f32], out: &mut [f32]) {
     let n_out = out.len();
-    out.copy_from_slice(b);
-    for (col, &xj) in w.chunks_exact(n_out).zip(x) {
-        for (o, &wij) in out.iter_mut().zip(col) {
-            *o += wij * xj;
+    for (k, rows) in out.chunks_mut(BLOCK).enumerate() {
+        let (r0, len) = (k * BLOCK, rows.len());
+        let col = |j: usize| &w[j * n_out + r0..j * n_out + r0 + len];
+        match <&mut [f32; BLOCK]>::try_from(&mut *rows) {
+            // A full block: fixed-size accumulators the compiler keeps in registers.
+            Ok(rows) => {
+                let mut acc: [f32; BLOCK] = b[r0..r0 + BLOCK].try_into().expect("full block");
+                for (j, &xj) in x.iter().enumerate() {
+                    let c: &[f32; BLOCK] = col(j).try_into().expect("full block");
+                    for (a, &wij) in acc.iter_mut().zip(c) {
+                        *a += wij * xj;
+                    }
+                }
+                *rows = acc;
+            }
+            Err(_) => {
+                rows.copy_from_slice(&b[r0..r0 + len]);
+                for (j, &xj) in x.iter().enumerate() {
+                    for (o, &wij) in rows.iter_mut().zip(col(j)) {
+                        *o += wij * xj;
+                    }
+                }
+            }
         }
     }
 }
@@ -545,6 +570,18 @@ mod tests {
             "{} vs {expected}",
             out[0]
         );
+    }
+
+    #[test]
+    #[should_panic(expected = "cache holds a forward pass of another network")]
+    fn backward_rejects_a_cache_of_another_network() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let a = Mlp::new(&[3, 4, 2], Init::Glorot, &mut rng).unwrap();
+        let b = Mlp::new(&[3, 5, 2], Init::Glorot, &mut rng).unwrap();
+        let mut cache = MlpCache::default();
+        a.forward(&DMatrix::zeros(3, 2), &mut cache);
+        let mut grad = vec![0.0; b.num_params()];
+        b.backward(&mut cache, &DMatrix::zeros(2, 2), &mut grad, None);
     }
 
     #[test]
