@@ -22,7 +22,10 @@
 
 pub mod bench;
 pub mod env;
+pub mod io;
 pub mod maze;
+pub mod mphrl;
+pub mod nn;
 pub mod render;
 pub mod replay;
 pub mod robot;
