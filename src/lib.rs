@@ -1,1 +1,4 @@
 //! mphrl
+
+pub mod maze;
+pub mod render;
