@@ -8,27 +8,11 @@ use rand_distr::StandardNormal;
 use rapier3d::prelude::*;
 
 use crate::maze::WallBox;
-use crate::robot::{self, InsertOptions, RobotHandles, RobotModel};
+use crate::robot::{self, InsertOptions, RobotHandles};
 use crate::sim::{robot_groups, ContactForces, SimConfig, World, WorldSnapshot};
 
-/// Height of the torso centre at the start [m] (MuJoCo's qpos0).
-pub const START_HEIGHT: f32 = 0.75;
 /// Friction of the floor and walls against the ant (MuJoCo: 1, combined by max).
 pub const FRICTION: f32 = 1.0;
-
-/// The shipped ant model (robots/ant.urdf with its sidecar robots/ant.toml), compiled
-/// into the library so the environments need no files at run time.
-pub fn ant_model() -> RobotModel {
-    RobotModel::from_urdf_str(
-        include_str!("../../robots/ant.urdf"),
-        "robots/ant.urdf",
-        Some(
-            robot::RobotExtras::from_toml_str(include_str!("../../robots/ant.toml"), "robots/ant.toml")
-                .expect("the shipped robots/ant.toml is valid"),
-        ),
-    )
-    .expect("the shipped robots/ant.urdf is valid")
-}
 
 /// The ant's generalized state in MuJoCo's conventions.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,11 +51,11 @@ impl AntBody {
         if !walls.is_empty() {
             world.add_walls(walls, FRICTION);
         }
-        let model = ant_model();
+        let model = robot::ant::model().expect("the compiled-in ant files are valid");
         let options = InsertOptions {
             collision_groups: robot_groups(),
             contact_skin: sim.contact_skin,
-            ..InsertOptions::ant()
+            ..robot::ant::insert_options()
         };
         let p = &mut world.physics;
         let robot = robot::insert(
@@ -89,7 +73,7 @@ impl AntBody {
             }
         }
         let start = AntState {
-            position: Vector::new(start_xy[0], start_xy[1], START_HEIGHT),
+            position: Vector::new(start_xy[0], start_xy[1], robot::ant::INITIAL_HEIGHT),
             rotation: Rotation::IDENTITY,
             linvel: Vector::ZERO,
             angvel: Vector::ZERO,
