@@ -9,6 +9,11 @@ use clap::{Parser, Subcommand};
 use mphrl::env::AntMazeConfig;
 use mphrl::maze::{self, GenerateParams, Maze};
 
+/// Writes a file atomically, naming it in the error.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    mphrl::io::write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))
+}
+
 #[derive(Parser)]
 #[command(name = "mphrl", version, about = "Model Primitive Hierarchical Lifelong RL on Rapier worlds")]
 struct Cli {
@@ -216,12 +221,4 @@ fn read_actions(path: &Path) -> Result<Vec<[f32; 8]>> {
         }
     }
     Ok(rows)
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
-    Ok(())
 }

@@ -129,7 +129,7 @@ impl AntBody {
         let mut u = || rng.random_range(-noise..=noise);
         let s = &self.start;
         let position = s.position + Vector::new(u(), u(), u());
-        let quat = Quat::from_xyzw(
+        let quat = Rotation::from_xyzw(
             s.rotation.x + u(),
             s.rotation.y + u(),
             s.rotation.z + u(),

@@ -104,7 +104,7 @@ impl World {
             .restitution(0.0)
             .contact_skin(self.config.contact_skin)
             .collision_groups(scenery_groups(FLOOR_GROUP));
-        self.physics.insert_collider(collider, body)
+        self.physics.insert_collider(collider, Some(body))
     }
 
     /// Adds maze walls as axis-aligned cuboids on one fixed body, in [`WALL_GROUP`]
@@ -122,7 +122,7 @@ impl World {
                     .restitution(0.0)
                     .contact_skin(self.config.contact_skin)
                     .collision_groups(scenery_groups(WALL_GROUP));
-                self.physics.insert_collider(collider, body)
+                self.physics.insert_collider(collider, Some(body))
             })
             .collect()
     }
