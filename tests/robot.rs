@@ -409,7 +409,7 @@ fn hip_torque_gives_the_joint_space_acceleration() {
     tau[hip.dof] = 150.0;
     let expected = mb.inv_augmented_mass().solve(&tau).expect("invertible")[hip.dof];
     assert!(
-        close(measured, expected, 0.03),
+        close(measured, expected, 0.01),
         "measured {measured}, M⁻¹τ {expected}"
     );
     // The reaction spins the torso the other way about z.
@@ -658,6 +658,31 @@ fn bad_urdf_errors_name_the_file_and_the_culprit() {
     let err = load(cycle);
     assert!(matches!(err, RobotError::Topology { .. }), "cycle: {err}");
 
+    let two_parents = r#"<robot name="t"><link name="a"/><link name="b"/><link name="c"/>
+      <joint name="ac" type="fixed"><parent link="a"/><child link="c"/></joint>
+      <joint name="bc" type="fixed"><parent link="b"/><child link="c"/></joint></robot>"#;
+    let err = load(two_parents);
+    assert!(
+        matches!(err, RobotError::Topology { .. }),
+        "two parents: {err}"
+    );
+    assert!(err.to_string().contains("`ac` and `bc`"), "{err}");
+
+    let err = load(r#"<robot name="t"><link name="a"/><link name="a"/></robot>"#);
+    assert!(
+        matches!(&err, RobotError::DuplicateName { element: "link", name, .. } if name == "a"),
+        "{err}"
+    );
+
+    // A moving link needs a mass.
+    let err = load(
+        &two_links("revolute", "base", "").replace(r#"<mass value="1"/>"#, r#"<mass value="0"/>"#),
+    );
+    assert!(
+        matches!(&err, RobotError::InvalidValue { name, field: "inertial mass", .. } if name == "tip"),
+        "{err}"
+    );
+
     let err = RobotModel::from_urdf_file(Path::new("robots/no_such_robot.urdf")).unwrap_err();
     assert!(matches!(err, RobotError::Io { .. }), "{err}");
     assert!(err.to_string().starts_with("robots/no_such_robot.urdf: "));
@@ -684,6 +709,12 @@ fn bad_sidecars_are_rejected_with_file_and_key() {
     let err = RobotModel::from_urdf_str(ant::URDF, "ant.urdf", Some(extras)).unwrap_err();
     assert!(
         matches!(&err, RobotError::UnknownJoint { file, joint, .. } if file == "ant.toml" && joint == "knee"),
+        "{err}"
+    );
+    let extras = RobotExtras::from_toml_str("[armature]\nhip_1 = -1.0", "ant.toml").unwrap();
+    let err = RobotModel::from_urdf_str(ant::URDF, "ant.urdf", Some(extras)).unwrap_err();
+    assert!(
+        matches!(&err, RobotError::InvalidValue { element: "armature", name, .. } if name == "hip_1"),
         "{err}"
     );
     // A fixed joint is no actuator either.

@@ -299,6 +299,19 @@ impl RobotModel {
     }
 }
 
+/// The joint structure of a URDF, by index into its links and joints.
+struct Tree {
+    root: usize,
+    /// Per link: the joint whose child it is.
+    parent_joint: Vec<Option<usize>>,
+    /// Per link: the joints whose parent it is, in file order.
+    children: Vec<Vec<usize>>,
+    /// Per joint: (parent link, child link).
+    ends: Vec<(usize, usize)>,
+    /// Per joint: its movable kind, `None` for `fixed`.
+    kinds: Vec<Option<JointKind>>,
+}
+
 /// One pass over a parsed URDF: validation, tree order and fixed-joint merging.
 struct Builder<'a> {
     file: &'a str,
@@ -329,7 +342,8 @@ impl Builder<'_> {
         }
     }
 
-    fn build(&self) -> Result<RobotModel, RobotError> {
+    /// Checks names, joint types and links, and that they form one tree.
+    fn tree(&self) -> Result<Tree, RobotError> {
         let robot = self.robot;
         let mut link_index = HashMap::new();
         for (i, link) in robot.links.iter().enumerate() {
@@ -393,6 +407,24 @@ impl Builder<'_> {
                 )));
             }
         };
+        Ok(Tree {
+            root,
+            parent_joint,
+            children,
+            ends,
+            kinds,
+        })
+    }
+
+    fn build(&self) -> Result<RobotModel, RobotError> {
+        let robot = self.robot;
+        let Tree {
+            root,
+            parent_joint,
+            children,
+            ends,
+            kinds,
+        } = self.tree()?;
 
         // Depth-first from the root: each URDF link gets its body and its pose in
         // that body's frame (identity for a body's own link).
