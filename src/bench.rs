@@ -53,8 +53,11 @@ pub fn measure(window: Duration, mut step: impl FnMut() -> usize) -> f64 {
 
 /// The maze the environment benchmarks run in (10-Maze task 1: 22 walls).
 pub fn bench_maze() -> Maze {
-    Maze::from_toml_str(include_str!("../mazes/10-maze/01.toml"), "mazes/10-maze/01.toml")
-        .expect("the shipped maze is valid")
+    Maze::from_toml_str(
+        include_str!("../mazes/10-maze/01.toml"),
+        "mazes/10-maze/01.toml",
+    )
+    .expect("the shipped maze is valid")
 }
 
 /// Steps `env` with uniform random actions in [−1, 1], resetting when episodes end.
@@ -66,7 +69,8 @@ fn random_steps<E: Env>(mut env: E, window: Duration) -> f64 {
     let mut episode = 0;
     measure(window, || {
         for _ in 0..10 {
-            act.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
+            act.iter_mut()
+                .for_each(|a| *a = rng.random_range(-1.0..1.0));
             let s = env.step(&act, &mut obs);
             if s.terminated || s.truncated {
                 episode += 1;
@@ -115,13 +119,19 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         },
         BenchResult {
             name: "point maze, 1 core".into(),
-            rate: random_steps(PointMaze::new(maze.clone(), PointMazeConfig::default()), window),
+            rate: random_steps(
+                PointMaze::new(maze.clone(), PointMazeConfig::default()),
+                window,
+            ),
             unit: "env steps/s",
             reference: None,
         },
     ];
     let env = ant(SimConfig::default());
-    let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig { rays: 20, ..Default::default() });
+    let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig {
+        rays: 20,
+        ..Default::default()
+    });
     let mut scan = vec![0.0; lidar.len()];
     out.push(BenchResult {
         name: "lidar scan, 20 rays, 22 walls".into(),
@@ -140,7 +150,9 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         out.push(BenchResult {
             name: format!("VecEnv 8 ant mazes, {threads} thread(s)"),
             rate: measure(window, || {
-                actions.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
+                actions
+                    .iter_mut()
+                    .for_each(|a| *a = rng.random_range(-1.0..1.0));
                 v.step(&actions);
                 v.len()
             }),

@@ -24,8 +24,8 @@ pub struct ReplayRow {
 
 /// CSV header of [`ReplayRow`]s.
 pub const REPLAY_HEADER: [&str; 18] = [
-    "time", "x", "y", "z", "qw", "qx", "qy", "qz", "hip_1", "ankle_1", "hip_2", "ankle_2",
-    "hip_3", "ankle_3", "hip_4", "ankle_4", "reward", "done",
+    "time", "x", "y", "z", "qw", "qx", "qy", "qz", "hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3",
+    "ankle_3", "hip_4", "ankle_4", "reward", "done",
 ];
 
 impl ReplayRow {
@@ -46,8 +46,17 @@ impl ReplayRow {
 /// in `maze` (with its rewards and terminations) or on a flat floor (`None`; the episode
 /// then ends only on a fall or a simulation failure). Stops at the first step that ends the
 /// episode.
-pub fn replay_ant(maze: Option<Maze>, config: &AntMazeConfig, actions: &[[f32; 8]], seed: Option<u64>) -> Vec<ReplayRow> {
-    let noise = if seed.is_some() { config.reset_noise } else { 0.0 };
+pub fn replay_ant(
+    maze: Option<Maze>,
+    config: &AntMazeConfig,
+    actions: &[[f32; 8]],
+    seed: Option<u64>,
+) -> Vec<ReplayRow> {
+    let noise = if seed.is_some() {
+        config.reset_noise
+    } else {
+        0.0
+    };
     let dt = config.sim.env_dt();
     let row = |ant: &AntBody, i: usize, reward: f32, done: bool| {
         let s = ant.state();
@@ -63,7 +72,10 @@ pub fn replay_ant(maze: Option<Maze>, config: &AntMazeConfig, actions: &[[f32; 8
     let mut rows = Vec::with_capacity(actions.len());
     match maze {
         Some(maze) => {
-            let config = AntMazeConfig { reset_noise: noise, ..config.clone() };
+            let config = AntMazeConfig {
+                reset_noise: noise,
+                ..config.clone()
+            };
             let mut env = AntMaze::new(maze, config);
             let mut obs = vec![0.0; env.observation_dim()];
             env.reset(seed.unwrap_or(0), &mut obs);

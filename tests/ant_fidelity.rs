@@ -40,15 +40,26 @@ fn contact_forces_carry_the_weight_at_rest() {
     ant.reset(0, 0.0);
     settle(&mut ant, 3.0, &sim);
     let f: [f32; 3] = std::array::from_fn(|k| ant.contact_forces().iter().map(|w| w[3 + k]).sum());
-    assert!((f[2] - MASS * G).abs() < 0.05 * MASS * G, "vertical contact force {f:?}");
-    assert!(f[0].abs() < 0.05 && f[1].abs() < 0.05, "horizontal contact force {f:?}");
+    assert!(
+        (f[2] - MASS * G).abs() < 0.05 * MASS * G,
+        "vertical contact force {f:?}"
+    );
+    assert!(
+        f[0].abs() < 0.05 && f[1].abs() < 0.05,
+        "horizontal contact force {f:?}"
+    );
 }
 
 #[test]
 fn joint_limits_hold_under_random_actions() {
     let sim = SimConfig::default();
     let mut ant = flat(&sim);
-    let limits: Vec<[f32; 2]> = ant.robot().joints.iter().map(|j| j.limits.unwrap()).collect();
+    let limits: Vec<[f32; 2]> = ant
+        .robot()
+        .joints
+        .iter()
+        .map(|j| j.limits.unwrap())
+        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut worst = 0.0f32;
     for episode in 0..4 {
@@ -64,7 +75,11 @@ fn joint_limits_hold_under_random_actions() {
             }
         }
     }
-    assert!(worst.to_degrees() < 4.0, "worst limit violation {:.2} deg", worst.to_degrees());
+    assert!(
+        worst.to_degrees() < 4.0,
+        "worst limit violation {:.2} deg",
+        worst.to_degrees()
+    );
 }
 
 #[test]
@@ -92,29 +107,38 @@ fn same_seed_gives_bit_identical_trajectories() {
     assert!(a.iter().zip(&b).all(|(x, y)| bits(x) == bits(y)));
 }
 
-/// Pushes the resting ant's torso horizontally with `force` N for one second; returns
-/// how far it moved [m].
-fn push(force: f32) -> f32 {
+/// Pushes the resting ant's torso along +x with `force` N for 3.5 s; returns the
+/// distance it moved [m] and its final speed [m/s].
+fn push(force: f32) -> (f32, f32) {
     let sim = SimConfig::default();
     let mut ant = flat(&sim);
     ant.reset(0, 0.0);
     settle(&mut ant, 3.0, &sim);
     let x0 = ant.state().position.x;
     let root = ant.robot().root;
-    for _ in 0..(1.0 / sim.dt) as usize {
+    for _ in 0..(3.5 / sim.dt) as usize {
         ant.world_mut()
             .step_with(|bodies| bodies[root].add_force(Vector::new(force, 0.0, 0.0), true));
     }
-    ant.state().position.x - x0
+    let s = ant.state();
+    (s.position.x - x0, s.linvel.length())
 }
 
 #[test]
 fn static_friction_holds_below_mu_m_g_and_not_above() {
     let mu_m_g = 1.0 * MASS * G;
-    let held = push(0.8 * mu_m_g);
-    let slid = push(1.2 * mu_m_g);
-    assert!(held.abs() < 0.01, "0.8 mu m g moved the ant {held} m");
-    assert!(slid > 0.2, "1.2 mu m g moved the ant only {slid} m");
+    // The passive legs swing about their hips until the hip limits stop them (about 0.7 m
+    // of torso travel); then static friction holds the feet and the ant stops.
+    let (dx, v) = push(0.8 * mu_m_g);
+    assert!(
+        dx < 1.0 && v < 0.02,
+        "0.8 mu m g: moved {dx} m, still at {v} m/s"
+    );
+    let (dx, v) = push(1.2 * mu_m_g);
+    assert!(
+        dx > 3.0 && v > 1.0,
+        "1.2 mu m g: moved only {dx} m, at {v} m/s"
+    );
 }
 
 /// Drops the ant at `speed` m/s onto the floor; returns the largest upward torso speed.

@@ -19,32 +19,74 @@ fn scratch(name: &str) -> PathBuf {
 
 #[test]
 fn maze_validate_accepts_the_shipped_mazes_and_names_a_bad_file() {
-    let ok = mphrl(&["maze", "validate", "mazes/l-maze.toml", "mazes/d-maze.toml", "mazes/10-maze/01.toml"]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let ok = mphrl(&[
+        "maze",
+        "validate",
+        "mazes/l-maze.toml",
+        "mazes/d-maze.toml",
+        "mazes/10-maze/01.toml",
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let bad = scratch("bad.toml");
     std::fs::write(&bad, "name = \"x\"\nwaypoints = [[0, 0], [3, 4]]\n").unwrap();
     let out = mphrl(&["maze", "validate", bad.to_str().unwrap()]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.toml") && err.contains("waypoints"), "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("waypoints"),
+        "{err}"
+    );
 }
 
 #[test]
 fn maze_generate_then_validate_and_show() {
     let file = scratch("gen.toml");
-    let out = mphrl(&["maze", "generate", "--seed", "5", "--corridors", "4", "--out", file.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(mphrl(&["maze", "validate", file.to_str().unwrap()]).status.success());
+    let out = mphrl(&[
+        "maze",
+        "generate",
+        "--seed",
+        "5",
+        "--corridors",
+        "4",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(mphrl(&["maze", "validate", file.to_str().unwrap()])
+        .status
+        .success());
     let pic = scratch("gen.svg");
-    let out = mphrl(&["maze", "show", file.to_str().unwrap(), "--out", pic.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = mphrl(&[
+        "maze",
+        "show",
+        file.to_str().unwrap(),
+        "--out",
+        pic.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(std::fs::metadata(&pic).unwrap().len() > 1000);
 }
 
 #[test]
 fn robot_show_prints_the_ant_and_rejects_a_missing_file() {
     let out = mphrl(&["robot", "show", "robots/ant.urdf"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("hip_1") && text.contains("0.9108"), "{text}");
     let out = mphrl(&["robot", "show", "robots/missing.urdf"]);
@@ -64,9 +106,19 @@ fn replay_writes_one_state_row_per_action_row() {
     let states = scratch("states.csv");
     for maze in ["mazes/l-maze.toml", "none"] {
         let out = mphrl(&[
-            "replay", "--maze", maze, "--actions", actions.to_str().unwrap(), "--out", states.to_str().unwrap(),
+            "replay",
+            "--maze",
+            maze,
+            "--actions",
+            actions.to_str().unwrap(),
+            "--out",
+            states.to_str().unwrap(),
         ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let csv = std::fs::read_to_string(&states).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 31, "header + 30 rows");
@@ -74,7 +126,15 @@ fn replay_writes_one_state_row_per_action_row() {
         assert_eq!(lines[1].split(',').count(), 18);
     }
     std::fs::write(&actions, "1,2,3\n").unwrap();
-    let out = mphrl(&["replay", "--maze", "none", "--actions", actions.to_str().unwrap(), "--out", states.to_str().unwrap()]);
+    let out = mphrl(&[
+        "replay",
+        "--maze",
+        "none",
+        "--actions",
+        actions.to_str().unwrap(),
+        "--out",
+        states.to_str().unwrap(),
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("expected 8 actions"));
 }

@@ -49,7 +49,10 @@ fn lidar_reads_hand_computed_distances_in_the_l_maze() {
     let mut d8 = [0.0; 8];
     short.scan(&world, [0.0, 0.0], 0.0, &mut d8);
     assert_eq!(d8[0], 5.0, "beyond the range reads max_range");
-    assert!((d8[1] - 3.0 * 2f32.sqrt()).abs() < 1e-3, "diagonal ray {d8:?}");
+    assert!(
+        (d8[1] - 3.0 * 2f32.sqrt()).abs() < 1e-3,
+        "diagonal ray {d8:?}"
+    );
 }
 
 #[test]
@@ -61,7 +64,11 @@ fn point_mass_stays_in_the_maze_and_reward_terms_add_up() {
     for _ in 0..400 {
         let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
         let s = env.step(&a, &mut obs);
-        assert!(env.maze().contains(env.position()), "left the free space at {:?}", env.position());
+        assert!(
+            env.maze().contains(env.position()),
+            "left the free space at {:?}",
+            env.position()
+        );
         let sum: f32 = s.info.reward_terms.iter().sum();
         assert!((sum - s.reward).abs() < 1e-4);
         if s.terminated || s.truncated {
@@ -77,11 +84,18 @@ fn point_mass_driven_along_the_corridors_reaches_the_goal() {
     let mut obs = vec![0.0; env.observation_dim()];
     env.reset(0, &mut obs);
     let mut total = 0.0;
-    let start_distance = maze.path_distance(maze.start());
+    let start_distance = maze.path_distance(env.position());
     for t in 0..env.horizon() {
         let p = env.position();
-        let target = if p[0] < 11.5 { [12.0, 0.0] } else { [12.0, 12.0] };
-        let a = [(target[0] - p[0]).clamp(-1.0, 1.0), (target[1] - p[1]).clamp(-1.0, 1.0)];
+        let target = if p[0] < 11.5 {
+            [12.0, 0.0]
+        } else {
+            [12.0, 12.0]
+        };
+        let a = [
+            (target[0] - p[0]).clamp(-1.0, 1.0),
+            (target[1] - p[1]).clamp(-1.0, 1.0),
+        ];
         let s = env.step(&a, &mut obs);
         total += s.info.reward_terms[0];
         if s.terminated {
@@ -136,7 +150,7 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
 fn ant_maze_observation_layout_and_labels() {
     let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
     let dim = env.observation_dim();
-    let layout = env.observation_layout();
+    let layout = env.observation_layout().to_vec();
     assert_eq!(layout.iter().map(|r| r.len).sum::<usize>(), dim);
     assert_eq!(dim, 4 + 2 + 1 + 4 + 8 + 3 + 3 + 8 + 54);
     let mut obs = vec![0.0; dim];
@@ -144,7 +158,11 @@ fn ant_maze_observation_layout_and_labels() {
     let z = layout.iter().find(|r| r.name == "torso_height").unwrap();
     assert!((obs[z.start] - 0.75).abs() < 0.15);
     let s = env.step(&[0.0; 8], &mut obs);
-    assert_eq!(s.info.labels.hard(LabelScheme::Corridor), Some(0), "the start corridor goes E");
+    assert_eq!(
+        s.info.labels.hard(LabelScheme::Corridor),
+        Some(0),
+        "the start corridor goes E"
+    );
     assert_eq!(s.info.labels.hard(LabelScheme::HorizontalVertical), Some(0));
     assert!(!s.terminated && !s.truncated);
     assert!(obs.iter().all(|x| x.is_finite()));

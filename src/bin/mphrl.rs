@@ -11,11 +11,16 @@ use mphrl::maze::{self, GenerateParams, Maze};
 
 /// Writes a file atomically, naming it in the error.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    mphrl::io::write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))
+    mphrl::io::write_atomic(path, bytes)
+        .with_context(|| format!("{}: cannot write", path.display()))
 }
 
 #[derive(Parser)]
-#[command(name = "mphrl", version, about = "Model Primitive Hierarchical Lifelong RL on Rapier worlds")]
+#[command(
+    name = "mphrl",
+    version,
+    about = "Model Primitive Hierarchical Lifelong RL on Rapier worlds"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -181,11 +186,18 @@ fn run(cli: Cli) -> Result<()> {
                 w.write_record(r.fields())?;
             }
             write_atomic(&out, &w.into_inner()?)?;
-            println!("replayed {} of {} steps; wrote {}", rows.len(), actions.len(), out.display());
+            println!(
+                "replayed {} of {} steps; wrote {}",
+                rows.len(),
+                actions.len(),
+                out.display()
+            );
             Ok(())
         }
         Command::Bench { seconds } => {
-            println!("environment throughput (one figure per line; reference from research/anchors.md)");
+            println!(
+                "environment throughput (one figure per line; reference from research/anchors.md)"
+            );
             for r in mphrl::bench::env_benchmarks(Duration::from_secs_f64(seconds)) {
                 println!("{r}");
             }

@@ -149,7 +149,9 @@ impl AntMaze {
         };
         put(&[dx / n, dy / n, s.position.z, q.w, q.x, q.y, q.z]);
         put(&s.q);
-        put(&[s.linvel.x, s.linvel.y, s.linvel.z, w_local.x, w_local.y, w_local.z]);
+        put(&[
+            s.linvel.x, s.linvel.y, s.linvel.z, w_local.x, w_local.y, w_local.z,
+        ]);
         put(&s.qd);
         for w in self.ant.contact_forces() {
             put(&w.map(|x| x.clamp(-1.0, 1.0)));
@@ -180,7 +182,11 @@ impl Env for AntMaze {
 
     fn labels(&self) -> Labels {
         let s = self.ant.state();
-        maze_labels(&self.maze, [s.position.x, s.position.y], [s.linvel.x, s.linvel.y])
+        maze_labels(
+            &self.maze,
+            [s.position.x, s.position.y],
+            [s.linvel.x, s.linvel.y],
+        )
     }
 
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
@@ -210,7 +216,11 @@ impl Env for AntMaze {
             None
         };
         if let Some(f) = failure {
-            tracing::warn!(?f, step = self.steps, "ant simulation failed; ending the episode");
+            tracing::warn!(
+                ?f,
+                step = self.steps,
+                "ant simulation failed; ending the episode"
+            );
             obs.fill(0.0);
             return Step {
                 reward: 0.0,
@@ -240,7 +250,11 @@ impl Env for AntMaze {
         let fallen = s.position.z < c.healthy_z[0] || s.position.z > c.healthy_z[1];
         let flipped = (s.rotation * rapier3d::math::Vector::Z).z < 0.0;
         let ended_badly = !success && (fallen || flipped);
-        let termination = if ended_badly { -c.termination_penalty } else { 0.0 };
+        let termination = if ended_badly {
+            -c.termination_penalty
+        } else {
+            0.0
+        };
         self.observe(obs);
         Step {
             reward: progress + control + contact + termination,

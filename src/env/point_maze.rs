@@ -225,8 +225,8 @@ impl Env for PointMaze {
         ];
         let (dt, mass, damping) = (c.dt, c.mass, c.damping);
         for _ in 0..c.substeps {
-            for axis in 0..2 {
-                self.vel[axis] += (force[axis] - damping * self.vel[axis]) / mass * dt;
+            for (v, f) in self.vel.iter_mut().zip(force) {
+                *v += (f - damping * *v) / mass * dt;
             }
             for axis in 0..2 {
                 self.move_axis(axis, self.vel[axis] * dt);

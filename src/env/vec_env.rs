@@ -36,6 +36,15 @@ struct Actor<E> {
     length: usize,
 }
 
+/// One actor's share of a step: (((actor, observation), final observation), result), action.
+type ActorWork<'a, E> = (
+    (
+        ((&'a mut Actor<E>, &'a mut [f32]), &'a mut [f32]),
+        &'a mut ActorStep,
+    ),
+    &'a [f32],
+);
+
 /// A vector of environments stepped in parallel with automatic resets.
 pub struct VecEnv<E: Env> {
     actors: Vec<Actor<E>>,
@@ -149,10 +158,7 @@ impl<E: Env> VecEnv<E> {
     pub fn step(&mut self, actions: &[f32]) -> &[ActorStep] {
         assert_eq!(actions.len(), self.actors.len() * self.act_dim);
         let (d, ad) = (self.obs_dim, self.act_dim);
-        let work = |((((a, o), f), s), act): (
-            (((&mut Actor<E>, &mut [f32]), &mut [f32]), &mut ActorStep),
-            &[f32],
-        )| {
+        let work = |((((a, o), f), s), act): ActorWork<'_, E>| {
             let step = a.env.step(act, o);
             a.episode_return += step.reward;
             a.length += 1;
@@ -185,4 +191,3 @@ impl<E: Env> VecEnv<E> {
         &self.steps
     }
 }
-

@@ -2,6 +2,12 @@
 //! total contact wrench `[torque(3), force(3)]` in the world frame, the torque taken
 //! about a reference point (the whole robot's centre of mass, as MuJoCo's com-based
 //! spatial forces).
+//!
+//! Only the normal contact forces enter the wrench. MuJoCo's `cfrc_ext` also holds
+//! friction, but Rapier 0.36 keeps a multibody contact's total friction impulse in a
+//! per-step solver basis that it does not expose (only the last substep's impulse is
+//! stored as a world vector), so the friction part cannot be read back reliably. At rest
+//! the wrenches sum to the weight (`tests/ant_fidelity.rs`).
 
 use rapier3d::prelude::*;
 
@@ -54,9 +60,9 @@ impl ContactForces {
             let pose1 = *c1.position();
             for m in pair.solver_manifolds() {
                 for pt in &m.points {
-                    // Impulse on collider 1's body: the normal part pushes it along −n
-                    // (n points from 1 to 2), friction is stored as a world vector.
-                    let impulse = -m.data.normal * pt.data.impulse + pt.data.warmstart_tangent_world;
+                    // Normal impulse on collider 1's body over the step: it pushes the body
+                    // along −n (n points from 1 to 2).
+                    let impulse = -m.data.normal * pt.data.impulse;
                     if impulse == Vector::ZERO {
                         continue;
                     }

@@ -72,15 +72,15 @@ pub struct World {
 impl World {
     /// An empty world (no floor) with `config`'s timing and contact softness.
     pub fn new(config: &SimConfig) -> Self {
-        let mut physics = PhysicsWorld::default();
-        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        let mut physics = PhysicsWorld {
+            gravity: Vector::new(0.0, 0.0, -9.81),
+            ..PhysicsWorld::default()
+        };
         let p = &mut physics.integration_parameters;
         p.dt = config.dt;
         p.num_solver_iterations = config.solver_iterations.max(1);
-        p.contact_softness = SpringCoefficients::new(
-            config.contact_frequency,
-            config.contact_damping_ratio,
-        );
+        p.contact_softness =
+            SpringCoefficients::new(config.contact_frequency, config.contact_damping_ratio);
         // Against fixed bodies (floor, walls) too: MuJoCo has one softness for every contact.
         p.static_contact_softness = p.contact_softness;
         Self {
