@@ -145,16 +145,21 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     for threads in [1, 2] {
         let envs = (0..8).map(|_| ant(SimConfig::default())).collect();
         let mut v = VecEnv::new(envs, 0).with_threads(threads);
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let mut actions = vec![0.0; v.len() * v.action_dim()];
+        // Each actor runs a segment of 32 steps with its own action stream, as rollout
+        // collection does (no barrier between steps).
+        let mut rngs: Vec<ChaCha8Rng> =
+            (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
         out.push(BenchResult {
             name: format!("VecEnv 8 ant mazes, {threads} thread(s)"),
             rate: measure(window, || {
-                actions
-                    .iter_mut()
-                    .for_each(|a| *a = rng.random_range(-1.0..1.0));
-                v.step(&actions);
-                v.len()
+                v.par_actors(&mut rngs, |_, actor, rng| {
+                    let mut a = [0.0; 8];
+                    for _ in 0..32 {
+                        a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
+                        actor.step(&a);
+                    }
+                });
+                v.len() * 32
             }),
             unit: "env steps/s",
             reference: None,

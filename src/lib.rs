@@ -24,6 +24,7 @@ pub mod bench;
 pub mod env;
 pub mod io;
 pub mod maze;
+pub mod mphrl;
 
 pub mod nn;
 pub mod render;

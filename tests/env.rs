@@ -123,7 +123,12 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
             let a: Vec<f32> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
             let steps = v.step(&a).to_vec();
             trace.extend(steps.iter().map(|s| s.step.reward.to_bits()));
-            trace.extend(v.observations().iter().map(|x| x.to_bits()));
+            trace.extend(
+                v.actors()
+                    .iter()
+                    .flat_map(|a| a.observation())
+                    .map(|x| x.to_bits()),
+            );
         }
         trace
     };
@@ -139,7 +144,12 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
         for _ in 0..40 {
             let a: Vec<f32> = (0..16).map(|_| rng.random_range(-1.0..1.0)).collect();
             v.step(&a);
-            trace.extend(v.observations().iter().map(|x| x.to_bits()));
+            trace.extend(
+                v.actors()
+                    .iter()
+                    .flat_map(|a| a.observation())
+                    .map(|x| x.to_bits()),
+            );
         }
         trace
     };

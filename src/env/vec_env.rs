@@ -1,6 +1,10 @@
-//! Runs N environments in parallel (rayon). Each actor owns its environment and its
-//! reset-seed stream, and results are gathered in actor order, so a run gives the same
-//! numbers whatever the thread count.
+//! Runs N environments in parallel (rayon). Each actor owns its environment, its current
+//! observation and its reset-seed stream, and results are gathered in actor order, so a
+//! run gives the same numbers whatever the thread count.
+//!
+//! Two ways to drive it: [`VecEnv::step`] steps every actor once with a row of actions
+//! (a barrier per step), and [`VecEnv::par_actors`] hands each actor to a closure that
+//! runs a whole segment of steps on its own (no barrier: how rollouts are collected).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -29,32 +33,86 @@ pub struct ActorStep {
     pub episode: Option<EpisodeSummary>,
 }
 
-struct Actor<E> {
+/// One actor: an environment with automatic resets.
+pub struct Actor<E> {
     env: E,
     seeds: ChaCha8Rng,
     episode_return: f32,
     length: usize,
+    obs: Vec<f32>,
+    final_obs: Vec<f32>,
 }
 
-/// One actor's share of a step: (((actor, observation), final observation), result), action.
-type ActorWork<'a, E> = (
-    (
-        ((&'a mut Actor<E>, &'a mut [f32]), &'a mut [f32]),
-        &'a mut ActorStep,
-    ),
-    &'a [f32],
-);
+impl<E: Env> Actor<E> {
+    fn new(env: E, seeds: ChaCha8Rng) -> Self {
+        let d = env.observation_dim();
+        let mut a = Self {
+            env,
+            seeds,
+            episode_return: 0.0,
+            length: 0,
+            obs: vec![0.0; d],
+            final_obs: vec![0.0; d],
+        };
+        a.reset();
+        a
+    }
+
+    /// Starts a new episode from the next seed of the actor's stream.
+    pub fn reset(&mut self) {
+        let seed = self.seeds.random::<u64>();
+        self.env.reset(seed, &mut self.obs);
+        self.episode_return = 0.0;
+        self.length = 0;
+    }
+
+    /// The current observation.
+    pub fn observation(&self) -> &[f32] {
+        &self.obs
+    }
+
+    /// The observation that ended the last episode (meaningful right after a step that
+    /// ended one: the value bootstrap at truncation needs it).
+    pub fn final_observation(&self) -> &[f32] {
+        &self.final_obs
+    }
+
+    /// Region labels of the current state.
+    pub fn labels(&self) -> Labels {
+        self.env.labels()
+    }
+
+    /// The environment.
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
+    /// Applies `action`; when the episode ends, records its summary and resets.
+    pub fn step(&mut self, action: &[f32]) -> ActorStep {
+        let step = self.env.step(action, &mut self.obs);
+        self.episode_return += step.reward;
+        self.length += 1;
+        let mut episode = None;
+        if step.terminated || step.truncated {
+            self.final_obs.copy_from_slice(&self.obs);
+            episode = Some(EpisodeSummary {
+                episode_return: self.episode_return,
+                length: self.length,
+                success: step.info.success,
+            });
+            self.reset();
+        }
+        ActorStep { step, episode }
+    }
+}
 
 /// A vector of environments stepped in parallel with automatic resets.
 pub struct VecEnv<E: Env> {
     actors: Vec<Actor<E>>,
-    obs: Vec<f32>,
-    /// The observation each actor saw when its episode ended (for value bootstrapping at
-    /// truncation); only meaningful where the last step ended an episode.
-    final_obs: Vec<f32>,
     steps: Vec<ActorStep>,
     obs_dim: usize,
     act_dim: usize,
+    threads: Option<usize>,
     pool: Option<rayon::ThreadPool>,
 }
 
@@ -72,33 +130,31 @@ impl<E: Env> VecEnv<E> {
             .map(|(i, env)| {
                 let mut seeds = ChaCha8Rng::seed_from_u64(seed);
                 seeds.set_stream(i as u64);
-                Actor {
-                    env,
-                    seeds,
-                    episode_return: 0.0,
-                    length: 0,
-                }
+                Actor::new(env, seeds)
             })
             .collect();
-        let mut v = Self {
+        Self {
             actors,
-            obs: vec![0.0; n * obs_dim],
-            final_obs: vec![0.0; n * obs_dim],
             steps: vec![ActorStep::default(); n],
             obs_dim,
             act_dim,
+            threads: None,
             pool: None,
-        };
-        v.reset_all();
-        v
+        }
     }
 
-    /// Steps on a dedicated pool of `threads` threads instead of the global one.
+    /// Steps on a dedicated pool of `threads` threads instead of rayon's global one;
+    /// one thread steps the actors in turn on the calling thread (no pool, no wake-ups).
     pub fn with_threads(mut self, threads: usize) -> Self {
-        self.pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.max(1))
-            .build()
-            .ok();
+        self.threads = Some(threads.max(1));
+        self.pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .ok()
+            })
+            .flatten();
         self
     }
 
@@ -122,72 +178,61 @@ impl<E: Env> VecEnv<E> {
         self.act_dim
     }
 
-    /// The actors' environments.
-    pub fn envs(&self) -> impl Iterator<Item = &E> {
-        self.actors.iter().map(|a| &a.env)
+    /// The actors.
+    pub fn actors(&self) -> &[Actor<E>] {
+        &self.actors
     }
 
-    /// Current observations, `len() × observation_dim()` row-major.
-    pub fn observations(&self) -> &[f32] {
-        &self.obs
-    }
-
-    /// Region labels of actor `actor`'s current state.
-    pub fn labels(&self, actor: usize) -> Labels {
-        self.actors[actor].env.labels()
-    }
-
-    /// For actors whose last step ended an episode: the observation that ended it.
-    pub fn final_observation(&self, actor: usize) -> &[f32] {
-        &self.final_obs[actor * self.obs_dim..(actor + 1) * self.obs_dim]
+    /// Actor `i`'s current observation.
+    pub fn observation(&self, i: usize) -> &[f32] {
+        self.actors[i].observation()
     }
 
     /// Resets every actor (new episode from its seed stream).
     pub fn reset_all(&mut self) {
-        let d = self.obs_dim;
-        for (a, o) in self.actors.iter_mut().zip(self.obs.chunks_mut(d)) {
-            let seed = a.seeds.random::<u64>();
-            a.env.reset(seed, o);
-            a.episode_return = 0.0;
-            a.length = 0;
+        self.actors.iter_mut().for_each(Actor::reset);
+    }
+
+    /// Runs `f(i, actor, state)` for every actor i with its own `state[i]`, in parallel
+    /// (on the configured threads). Each call may step its actor any number of times;
+    /// what it computes depends only on its actor and its state, so results do not
+    /// depend on the thread count.
+    pub fn par_actors<S: Send>(
+        &mut self,
+        state: &mut [S],
+        f: impl Fn(usize, &mut Actor<E>, &mut S) + Sync,
+    ) {
+        assert_eq!(state.len(), self.actors.len(), "one state per actor");
+        if self.threads == Some(1) {
+            for (i, (a, s)) in self.actors.iter_mut().zip(state.iter_mut()).enumerate() {
+                f(i, a, s);
+            }
+            return;
+        }
+        let (actors, f) = (&mut self.actors, &f);
+        let mut run = move || {
+            actors
+                .par_iter_mut()
+                .zip(state.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (a, s))| f(i, a, s))
+        };
+        match &self.pool {
+            Some(pool) => pool.install(run),
+            None => run(),
         }
     }
 
-    /// Steps every actor with its row of `actions` (`len() × action_dim()` row-major);
-    /// ended episodes are reset at once. Returns one [`ActorStep`] per actor.
+    /// Steps every actor once with its row of `actions` (`len() × action_dim()`
+    /// row-major); ended episodes are reset at once. Returns one [`ActorStep`] per actor.
     pub fn step(&mut self, actions: &[f32]) -> &[ActorStep] {
         assert_eq!(actions.len(), self.actors.len() * self.act_dim);
-        let (d, ad) = (self.obs_dim, self.act_dim);
-        let work = |((((a, o), f), s), act): ActorWork<'_, E>| {
-            let step = a.env.step(act, o);
-            a.episode_return += step.reward;
-            a.length += 1;
-            let mut episode = None;
-            if step.terminated || step.truncated {
-                f.copy_from_slice(o);
-                episode = Some(EpisodeSummary {
-                    episode_return: a.episode_return,
-                    length: a.length,
-                    success: step.info.success,
-                });
-                let seed = a.seeds.random::<u64>();
-                a.env.reset(seed, o);
-                a.episode_return = 0.0;
-                a.length = 0;
-            }
-            *s = ActorStep { step, episode };
-        };
-        let iter = self
-            .actors
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(d))
-            .zip(self.final_obs.par_chunks_mut(d))
-            .zip(self.steps.par_iter_mut())
-            .zip(actions.par_chunks(ad));
-        match &self.pool {
-            Some(pool) => pool.install(|| iter.for_each(work)),
-            None => iter.for_each(work),
-        }
+        let ad = self.act_dim;
+        let mut steps = std::mem::take(&mut self.steps);
+        self.par_actors(&mut steps, |i, actor, out| {
+            *out = actor.step(&actions[i * ad..(i + 1) * ad]);
+        });
+        self.steps = steps;
         &self.steps
     }
 }

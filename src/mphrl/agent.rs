@@ -14,8 +14,11 @@ use super::gating::{self, GatingController, Posterior};
 use super::model_primitive::{HandDesigned, Learned, ModelPrimitives, Transitions};
 use super::policy::{mixture, MixturePolicy};
 use super::ppo::{self, gae, gather_columns, PpoBatch, PpoConfig, PpoLearner, PpoStats, Rollout};
-use crate::env::{EpisodeSummary, Env, LabelScheme, VecEnv};
-use crate::nn::{categorical, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace, NnError, NormalizerConfig, RunningNormalizer};
+use crate::env::{Env, EpisodeSummary, LabelScheme, VecEnv};
+use crate::nn::{
+    categorical, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace, NnError, NormalizerConfig,
+    RunningNormalizer,
+};
 
 /// MPHRL, or the PPO baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -188,6 +191,20 @@ pub struct AgentRngs {
     pub shuffle: ChaCha8Rng,
 }
 
+/// One actor's share of a rollout: its slices of the rollout's buffers and its stream.
+struct ActorSlot<'a> {
+    obs: &'a mut [f32],
+    next_obs: &'a mut [f32],
+    actions: &'a mut [f32],
+    labels: &'a mut [f32],
+    rewards: &'a mut [f32],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+    last_obs: &'a mut [f32],
+    rng: &'a mut ChaCha8Rng,
+    episodes: Vec<EpisodeSummary>,
+}
+
 /// Stream numbers of the purposes (actors use `ACT + actor`).
 const INIT: u64 = 1;
 const NOISE: u64 = 2;
@@ -259,15 +276,23 @@ pub enum AgentError {
 impl Agent {
     /// A fresh agent for observations of `obs_dim` and actions of `act_dim`, acting for
     /// `config.ppo.actors` actors, with every random stream derived from `seed`.
-    pub fn new(config: AgentConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self, AgentError> {
+    pub fn new(
+        config: AgentConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
         let mut rngs = AgentRngs {
             init: stream(seed, INIT),
-            act: (0..config.ppo.actors as u64).map(|a| stream(seed, ACT + a)).collect(),
+            act: (0..config.ppo.actors as u64)
+                .map(|a| stream(seed, ACT + a))
+                .collect(),
             noise: stream(seed, NOISE),
             shuffle: stream(seed, SHUFFLE),
         };
         let k = config.num_subpolicies();
-        let policy = MixturePolicy::new(k, obs_dim, act_dim, &config.policy_hidden, &mut rngs.init)?;
+        let policy =
+            MixturePolicy::new(k, obs_dim, act_dim, &config.policy_hidden, &mut rngs.init)?;
         let learned_primitives = match (&config.method, &config.primitives) {
             (Method::Mphrl, PrimitivesConfig::Learned { file }) => {
                 let l = Learned::load(file, obs_dim, act_dim)?;
@@ -295,15 +320,27 @@ impl Agent {
         let mut agent = Self {
             obs_dim,
             act_dim,
-            policy_opt: policy.subpolicies.iter().map(|p| Adam::new(p.num_params(), adam)).collect::<Result<_, _>>()?,
-            log_std_opt: (0..k).map(|_| Adam::new(act_dim, adam)).collect::<Result<_, _>>()?,
+            policy_opt: policy
+                .subpolicies
+                .iter()
+                .map(|p| Adam::new(p.num_params(), adam))
+                .collect::<Result<_, _>>()?,
+            log_std_opt: (0..k)
+                .map(|_| Adam::new(act_dim, adam))
+                .collect::<Result<_, _>>()?,
             value: Mlp::new(&value_sizes, Init::NormC(1.0), &mut rngs.init)?,
             value_opt: Adam::new(1, adam)?,
             policy,
             gating: None,
             gating_opt: None,
             normalizer: RunningNormalizer::new(obs_dim, config.normalizer)?,
-            next_state_stats: RunningNormalizer::new(obs_dim, NormalizerConfig { std_floor: 1e-3, clip: f32::MAX })?,
+            next_state_stats: RunningNormalizer::new(
+                obs_dim,
+                NormalizerConfig {
+                    std_floor: 1e-3,
+                    clip: f32::MAX,
+                },
+            )?,
             learned_primitives,
             rngs,
             config,
@@ -331,7 +368,12 @@ impl Agent {
         if c.method == Method::Mphrl {
             if reset_gating || self.gating.is_none() {
                 let k = c.num_subpolicies();
-                self.gating = Some(GatingController::new(self.obs_dim, k, &c.gating.hidden, &mut self.rngs.init)?);
+                self.gating = Some(GatingController::new(
+                    self.obs_dim,
+                    k,
+                    &c.gating.hidden,
+                    &mut self.rngs.init,
+                )?);
             }
             let n = self.gating.as_ref().map_or(0, |g| g.net.num_params());
             self.gating_opt = Some(Adam::new(n, adam)?);
@@ -342,15 +384,23 @@ impl Agent {
     /// Re-initializes the subpolicies (the "re-initialize subpolicies" ablation).
     pub fn reinit_subpolicies(&mut self) -> Result<(), AgentError> {
         let c = &self.config;
-        self.policy = MixturePolicy::new(c.num_subpolicies(), self.obs_dim, self.act_dim, &c.policy_hidden, &mut self.rngs.init)?;
+        self.policy = MixturePolicy::new(
+            c.num_subpolicies(),
+            self.obs_dim,
+            self.act_dim,
+            &c.policy_hidden,
+            &mut self.rngs.init,
+        )?;
         Ok(())
     }
 
     /// Rolls out `steps_per_actor` steps on every actor of `envs` (which keeps its
-    /// episodes across iterations) and returns the experience and the episodes that ended.
+    /// episodes across iterations), each actor on its own thread with its own acting
+    /// stream, and returns the experience and the episodes that ended.
     pub fn collect<E: Env>(&mut self, envs: &mut VecEnv<E>) -> (Rollout, Vec<EpisodeSummary>) {
         let (n, t_len) = (envs.len(), self.config.ppo.steps_per_actor);
-        let (d, ad, k) = (self.obs_dim, self.act_dim, self.config.num_subpolicies());
+        assert_eq!(n, self.rngs.act.len(), "one acting stream per actor");
+        let (d, ad) = (self.obs_dim, self.act_dim);
         let scheme = self.config.labels;
         let kl = scheme.num_labels();
         let m = n * t_len;
@@ -366,61 +416,85 @@ impl Agent {
             truncated: vec![false; m],
             last_obs: DMatrix::zeros(d, n),
         };
-        let mut episodes = Vec::new();
-        let mut ws = MlpWorkspace::new(&self.policy.subpolicies[0]);
-        let mut gws = self.gating.as_ref().map(|g| MlpWorkspace::new(&g.net));
-        let mut x = vec![0.0; d];
-        let mut logits = vec![0.0; k];
-        let mut probs = vec![1.0; k];
-        let mut mean = vec![0.0; ad];
-        let mut actions = vec![0.0; n * ad];
-        for t in 0..t_len {
-            for a in 0..n {
-                let o = &envs.observations()[a * d..(a + 1) * d];
-                let i = a * t_len + t;
-                r.obs.column_mut(i).copy_from_slice(o);
-                self.normalizer.normalize(o, &mut x);
-                if let (Some(g), Some(gws)) = (&self.gating, gws.as_mut()) {
-                    match self.config.gating.mode {
+        let mut slots: Vec<ActorSlot<'_>> = r
+            .obs
+            .as_mut_slice()
+            .chunks_mut(t_len * d)
+            .zip(r.next_obs.as_mut_slice().chunks_mut(t_len * d))
+            .zip(r.actions.as_mut_slice().chunks_mut(t_len * ad))
+            .zip(r.labels.as_mut_slice().chunks_mut(t_len * kl))
+            .zip(r.rewards.chunks_mut(t_len))
+            .zip(r.terminated.chunks_mut(t_len))
+            .zip(r.truncated.chunks_mut(t_len))
+            .zip(r.last_obs.as_mut_slice().chunks_mut(d))
+            .zip(self.rngs.act.iter_mut())
+            .map(
+                |(
+                    (
+                        ((((((obs, next_obs), actions), labels), rewards), terminated), truncated),
+                        last_obs,
+                    ),
+                    rng,
+                )| ActorSlot {
+                    obs,
+                    next_obs,
+                    actions,
+                    labels,
+                    rewards,
+                    terminated,
+                    truncated,
+                    last_obs,
+                    rng,
+                    episodes: Vec::new(),
+                },
+            )
+            .collect();
+        let (policy, gating, normalizer) = (&self.policy, &self.gating, &self.normalizer);
+        let mode = self.config.gating.mode;
+        let k = policy.len();
+        envs.par_actors(&mut slots, |_, actor, slot| {
+            let mut ws = MlpWorkspace::new(&policy.subpolicies[0]);
+            let mut gws = gating.as_ref().map(|g| MlpWorkspace::new(&g.net));
+            let mut x = vec![0.0; d];
+            let mut logits = vec![0.0; k];
+            let mut probs = vec![1.0; k];
+            let mut mean = vec![0.0; ad];
+            for t in 0..t_len {
+                slot.obs[t * d..(t + 1) * d].copy_from_slice(actor.observation());
+                normalizer.normalize(actor.observation(), &mut x);
+                if let (Some(g), Some(gws)) = (gating, gws.as_mut()) {
+                    match mode {
                         GatingMode::Soft => g.probs(&x, gws, &mut logits, &mut probs),
                         GatingMode::Hard => {
                             g.probs(&x, gws, &mut logits, &mut probs);
                             one_hot(argmax(&probs), &mut probs);
                         }
                         GatingMode::Oracle => {
-                            let label = envs.labels(a).hard(scheme).unwrap_or(0);
-                            one_hot(label, &mut probs);
+                            one_hot(actor.labels().hard(scheme).unwrap_or(0), &mut probs)
                         }
                     }
                 }
-                let act = &mut actions[a * ad..(a + 1) * ad];
-                self.policy.act(&x, &probs, &mut ws, &mut mean, &mut self.rngs.act[a], act);
-            }
-            let steps = envs.step(&actions);
-            for a in 0..n {
-                let i = a * t_len + t;
-                let s = &steps[a];
-                r.actions.column_mut(i).copy_from_slice(&actions[a * ad..(a + 1) * ad]);
-                r.rewards[i] = s.step.reward;
-                r.terminated[i] = s.step.terminated;
-                r.truncated[i] = s.step.truncated;
+                let action = &mut slot.actions[t * ad..(t + 1) * ad];
+                policy.act(&x, &probs, &mut ws, &mut mean, slot.rng, action);
+                let s = actor.step(action);
+                slot.rewards[t] = s.step.reward;
+                slot.terminated[t] = s.step.terminated;
+                slot.truncated[t] = s.step.truncated;
                 if let Some(mask) = s.step.info.labels.mask(scheme) {
-                    r.labels.column_mut(i).copy_from_slice(mask);
+                    slot.labels[t * kl..(t + 1) * kl].copy_from_slice(mask);
                 }
-                if let Some(e) = s.episode {
-                    episodes.push(e);
-                }
+                let next = match s.episode {
+                    Some(e) => {
+                        slot.episodes.push(e);
+                        actor.final_observation()
+                    }
+                    None => actor.observation(),
+                };
+                slot.next_obs[t * d..(t + 1) * d].copy_from_slice(next);
             }
-            for a in 0..n {
-                let i = a * t_len + t;
-                let ended = steps[a].episode.is_some();
-                let next = if ended { envs.final_observation(a) } else { &envs.observations()[a * d..(a + 1) * d] };
-                r.next_obs.column_mut(i).copy_from_slice(next);
-            }
-        }
-        for a in 0..n {
-            r.last_obs.column_mut(a).copy_from_slice(&envs.observations()[a * d..(a + 1) * d]);
-        }
+            slot.last_obs.copy_from_slice(actor.observation());
+        });
+        let episodes = slots.into_iter().flat_map(|s| s.episodes).collect();
         (r, episodes)
     }
 
@@ -428,7 +502,8 @@ impl Agent {
         let mut out = DMatrix::zeros(raw.nrows(), raw.ncols());
         for (src, dst) in raw.column_iter().zip(out.column_iter_mut()) {
             let mut dst = dst;
-            self.normalizer.normalize(src.as_slice(), dst.as_mut_slice());
+            self.normalizer
+                .normalize(src.as_slice(), dst.as_mut_slice());
         }
         out
     }
@@ -440,7 +515,12 @@ impl Agent {
     }
 
     /// One update (the optimization lines of Algorithm 1) from `rollout`.
-    pub fn update(&mut self, rollout: &Rollout, episodes: &[EpisodeSummary], progress: TaskProgress) -> IterationStats {
+    pub fn update(
+        &mut self,
+        rollout: &Rollout,
+        episodes: &[EpisodeSummary],
+        progress: TaskProgress,
+    ) -> IterationStats {
         let m = rollout.len();
         let c = self.config.clone();
         let k = c.num_subpolicies();
@@ -491,7 +571,8 @@ impl Agent {
         let mut log_n = DMatrix::zeros(0, 0);
         let mut old_log_pi = Vec::new();
         let mut resp = DMatrix::zeros(0, 0);
-        self.policy.log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
+        self.policy
+            .log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
         mixture(&log_g, &log_n, &mut old_log_pi, &mut resp);
 
         // Posterior over model primitives (decoupled: before the PPO update).
@@ -509,10 +590,24 @@ impl Agent {
             match &self.learned_primitives {
                 Some(l) => l.log_likelihoods(&t, &std, &mut self.rngs.noise, &mut log_lik),
                 None => {
-                    let PrimitivesConfig::HandDesigned { sigma_inside, sigma_outside } = c.primitives else {
+                    let PrimitivesConfig::HandDesigned {
+                        sigma_inside,
+                        sigma_outside,
+                    } = c.primitives
+                    else {
                         unreachable!("learned primitives are loaded at construction")
                     };
-                    HandDesigned { k, sigma_inside, sigma_outside }.log_likelihoods(&t, &std, &mut self.rngs.noise, &mut log_lik)
+                    HandDesigned {
+                        k,
+                        sigma_inside,
+                        sigma_outside,
+                    }
+                    .log_likelihoods(
+                        &t,
+                        &std,
+                        &mut self.rngs.noise,
+                        &mut log_lik,
+                    )
                 }
             }
             gating::log_probs(&g.target, &x, &mut MlpCache::default(), &mut log_prior);
@@ -525,7 +620,12 @@ impl Agent {
                 let logits = gating_cache.output();
                 Some(
                     (0..m)
-                        .map(|i| categorical::cross_entropy(logits.column(i).as_slice(), post.column(i).as_slice()) < limit)
+                        .map(|i| {
+                            categorical::cross_entropy(
+                                logits.column(i).as_slice(),
+                                post.column(i).as_slice(),
+                            ) < limit
+                        })
                         .collect(),
                 )
             }
@@ -563,7 +663,8 @@ impl Agent {
         if let (Some(g), Some(opt)) = (self.gating.as_mut(), self.gating_opt.as_mut()) {
             if c.gating.posterior == Posterior::Coupled {
                 // Eq. 1 with the just-updated subpolicies (the authors' `stable_old`).
-                self.policy.log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
+                self.policy
+                    .log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
                 gating::posterior(&log_prior, &log_lik, Some(&log_n), &mut post);
             }
             let mut grad = vec![0.0; g.net.num_params()];
@@ -572,7 +673,8 @@ impl Agent {
             if progress.source_task {
                 let lr = c.gating.lr_source * gating_mult;
                 g.net.forward(&x, &mut cache);
-                gating_loss = gating::cross_entropy_step(&g.net, &mut cache, &post, &mut grad, &mut d_logits);
+                gating_loss =
+                    gating::cross_entropy_step(&g.net, &mut cache, &post, &mut grad, &mut d_logits);
                 opt.step(g.net.params_mut(), &grad, lr);
             } else {
                 let lr = c.gating.lr_target * gating_mult;
@@ -587,7 +689,13 @@ impl Agent {
                         gather_columns(&post, idx, &mut tb);
                         grad.fill(0.0);
                         g.net.forward(&xb, &mut cache);
-                        total += gating::cross_entropy_step(&g.net, &mut cache, &tb, &mut grad, &mut d_logits);
+                        total += gating::cross_entropy_step(
+                            &g.net,
+                            &mut cache,
+                            &tb,
+                            &mut grad,
+                            &mut d_logits,
+                        );
                         steps += 1;
                         opt.step(g.net.params_mut(), &grad, lr);
                     }
@@ -607,7 +715,11 @@ impl Agent {
         };
         IterationStats {
             episodes: ended,
-            success_rate: if ended == 0 { 0.0 } else { mean(&|e| e.success as u8 as f32) },
+            success_rate: if ended == 0 {
+                0.0
+            } else {
+                mean(&|e| e.success as u8 as f32)
+            },
             mean_return: mean(&|e| e.episode_return),
             mean_length: mean(&|e| e.length as f32),
             ppo: ppo_stats,
@@ -621,7 +733,10 @@ impl Agent {
 fn argmax(v: &[f32]) -> usize {
     v.iter()
         .enumerate()
-        .fold((0, f32::NEG_INFINITY), |b, (i, &x)| if x > b.1 { (i, x) } else { b })
+        .fold(
+            (0, f32::NEG_INFINITY),
+            |b, (i, &x)| if x > b.1 { (i, x) } else { b },
+        )
         .0
 }
 

@@ -77,7 +77,10 @@ impl GatingController {
 pub fn log_softmax_columns(logits: &DMatrix<f32>, out: &mut DMatrix<f32>) {
     resize(out, logits.nrows(), logits.ncols());
     for i in 0..logits.ncols() {
-        categorical::log_softmax(logits.column(i).as_slice(), out.column_mut(i).as_mut_slice());
+        categorical::log_softmax(
+            logits.column(i).as_slice(),
+            out.column_mut(i).as_mut_slice(),
+        );
     }
 }
 

@@ -149,7 +149,11 @@ pub enum PrimitiveFileError {
 
 impl Learned {
     /// A single untrained primitive network (2×64 tanh, Glorot) for `obs_dim` and `act_dim`.
-    pub fn new_net<R: Rng + ?Sized>(obs_dim: usize, act_dim: usize, rng: &mut R) -> Result<Mlp, NnError> {
+    pub fn new_net<R: Rng + ?Sized>(
+        obs_dim: usize,
+        act_dim: usize,
+        rng: &mut R,
+    ) -> Result<Mlp, NnError> {
         Mlp::new(&[obs_dim + act_dim, 64, 64, obs_dim], Init::Glorot, rng)
     }
 
@@ -172,10 +176,11 @@ impl Learned {
             file: file.clone(),
             source,
         })?;
-        let learned: Learned = serde_json::from_str(&text).map_err(|e| PrimitiveFileError::Format {
-            file: file.clone(),
-            reason: e.to_string(),
-        })?;
+        let learned: Learned =
+            serde_json::from_str(&text).map_err(|e| PrimitiveFileError::Format {
+                file: file.clone(),
+                reason: e.to_string(),
+            })?;
         for (k, net) in learned.nets.iter().enumerate() {
             if net.input_dim() != obs_dim + act_dim || net.output_dim() != obs_dim {
                 return Err(PrimitiveFileError::Mismatch {
@@ -196,7 +201,13 @@ impl Learned {
     pub fn inputs(obs: &DMatrix<f32>, actions: &DMatrix<f32>) -> DMatrix<f32> {
         let (d, n) = obs.shape();
         let a = actions.nrows();
-        DMatrix::from_fn(d + a, n, |r, c| if r < d { obs[(r, c)] } else { actions[(r - d, c)] })
+        DMatrix::from_fn(d + a, n, |r, c| {
+            if r < d {
+                obs[(r, c)]
+            } else {
+                actions[(r - d, c)]
+            }
+        })
     }
 }
 

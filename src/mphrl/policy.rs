@@ -119,12 +119,15 @@ impl MixturePolicy {
         actions: &DMatrix<f32>,
         responsibilities: &DMatrix<f32>,
         w: &[f32],
-        grads: &mut [Vec<f32>],
-        d_log_std: &mut [Vec<f32>],
-        d_mean: &mut DMatrix<f32>,
+        grad: &mut PolicyGrad,
     ) {
         let n = actions.ncols();
         let ad = self.action_dim();
+        let PolicyGrad {
+            nets: grads,
+            log_std: d_log_std,
+            d_mean,
+        } = grad;
         resize(d_mean, ad, n);
         for (k, net) in self.subpolicies.iter().enumerate() {
             d_mean.fill(0.0);
@@ -151,6 +154,39 @@ impl MixturePolicy {
                 net.backward(&mut caches[k], &*d_mean, &mut grads[k], None);
             }
         }
+    }
+}
+
+/// Gradient buffers of a [`MixturePolicy`], reused across minibatches.
+#[derive(Clone, Debug)]
+pub struct PolicyGrad {
+    /// Per subpolicy, the flat gradient of its network.
+    pub nets: Vec<Vec<f32>>,
+    /// Per subpolicy, the gradient of its log-std.
+    pub log_std: Vec<Vec<f32>>,
+    d_mean: DMatrix<f32>,
+}
+
+impl PolicyGrad {
+    /// Zeroed buffers shaped like `policy`.
+    pub fn new(policy: &MixturePolicy) -> Self {
+        Self {
+            nets: policy
+                .subpolicies
+                .iter()
+                .map(|p| vec![0.0; p.num_params()])
+                .collect(),
+            log_std: policy.log_std.iter().map(|l| vec![0.0; l.len()]).collect(),
+            d_mean: DMatrix::zeros(0, 0),
+        }
+    }
+
+    /// Sets every gradient to zero.
+    pub fn zero(&mut self) {
+        self.nets
+            .iter_mut()
+            .chain(self.log_std.iter_mut())
+            .for_each(|g| g.fill(0.0));
     }
 }
 

@@ -9,7 +9,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::policy::{mixture, resize, MixturePolicy};
+use super::policy::{mixture, resize, MixturePolicy, PolicyGrad};
 use crate::nn::{Adam, Mlp, MlpCache};
 
 /// The PPO hyperparameters (the paper's Table 1; one line each).
@@ -137,7 +137,12 @@ pub fn gae(
                 (values[i + 1], true)
             };
             let delta = rollout.rewards[i] + gamma * bootstrap - values[i];
-            next_adv = delta + if continues { gamma * lambda * next_adv } else { 0.0 };
+            next_adv = delta
+                + if continues {
+                    gamma * lambda * next_adv
+                } else {
+                    0.0
+                };
             adv[i] = next_adv;
         }
     }
@@ -243,13 +248,16 @@ pub fn update(
     normalize_advantages(&mut adv);
 
     // Buffers reused across minibatches.
-    let (mut x, mut act, mut log_g) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
-    let (mut log_n, mut resp, mut d_mean) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+    let (mut x, mut act, mut log_g) = (
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+    );
+    let (mut log_n, mut resp) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
     let mut log_pi = Vec::new();
     let mut caches = Vec::new();
     let mut value_cache = MlpCache::default();
-    let mut grads: Vec<Vec<f32>> = learner.policy.subpolicies.iter().map(|p| vec![0.0; p.num_params()]).collect();
-    let mut d_log_std: Vec<Vec<f32>> = learner.policy.log_std.iter().map(|l| vec![0.0; l.len()]).collect();
+    let mut grad = PolicyGrad::new(learner.policy);
     let mut value_grad = vec![0.0; learner.value.num_params()];
     let mut w = vec![0.0; mb];
 
@@ -261,7 +269,9 @@ pub fn update(
             gather_columns(batch.x, idx, &mut x);
             gather_columns(batch.actions, idx, &mut act);
             gather_columns(batch.log_gating, idx, &mut log_g);
-            learner.policy.log_densities(&x, &act, &mut caches, &mut log_n);
+            learner
+                .policy
+                .log_densities(&x, &act, &mut caches, &mut log_n);
             mixture(&log_g, &log_n, &mut log_pi, &mut resp);
 
             // Clipped surrogate: L = −mean(min(r·A, clip(r)·A)); dL/dlog π = −r·A/B where
@@ -282,17 +292,22 @@ pub fn update(
                 let unclipped = r * a;
                 let clipped_obj = r.clamp(1.0 - clip, 1.0 + clip) * a;
                 loss -= unclipped.min(clipped_obj);
-                w[j] = if unclipped <= clipped_obj { -unclipped } else { 0.0 };
+                w[j] = if unclipped <= clipped_obj {
+                    -unclipped
+                } else {
+                    0.0
+                };
             }
             let scale = 1.0 / active.max(1) as f32;
             w.iter_mut().for_each(|x| *x *= scale);
-            grads.iter_mut().for_each(|g| g.fill(0.0));
-            d_log_std.iter_mut().for_each(|g| g.fill(0.0));
-            learner.policy.backward(&mut caches, &act, &resp, &w[..idx.len()], &mut grads, &mut d_log_std, &mut d_mean);
+            grad.zero();
+            learner
+                .policy
+                .backward(&mut caches, &act, &resp, &w[..idx.len()], &mut grad);
             for s in 0..k {
                 let sub = &mut learner.policy.subpolicies[s];
-                learner.policy_opt[s].step(sub.params_mut(), &grads[s], lr);
-                learner.log_std_opt[s].step(&mut learner.policy.log_std[s], &d_log_std[s], lr);
+                learner.policy_opt[s].step(sub.params_mut(), &grad.nets[s], lr);
+                learner.log_std_opt[s].step(&mut learner.policy.log_std[s], &grad.log_std[s], lr);
             }
 
             // Value regression: c1 · mean((V − R)²).
@@ -306,8 +321,12 @@ pub fn update(
                 d_v[(0, j)] = 2.0 * config.value_coef * e / b;
             }
             value_grad.fill(0.0);
-            learner.value.backward(&mut value_cache, &d_v, &mut value_grad, None);
-            learner.value_opt.step(learner.value.params_mut(), &value_grad, lr);
+            learner
+                .value
+                .backward(&mut value_cache, &d_v, &mut value_grad, None);
+            learner
+                .value_opt
+                .step(learner.value.params_mut(), &value_grad, lr);
 
             stats.policy_loss += loss * scale;
             stats.value_loss += vloss;
