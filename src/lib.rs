@@ -22,7 +22,9 @@
 
 pub mod bench;
 pub mod env;
+pub mod experiment;
 pub mod io;
+pub mod lifelong;
 pub mod maze;
 pub mod mphrl;
 

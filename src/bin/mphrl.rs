@@ -53,6 +53,32 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
     },
+    /// Trains a preset or a configuration file (MPHRL or PPO, single task or lifelong).
+    Train {
+        /// A preset name (see `mphrl presets`) or a configuration file (TOML).
+        #[arg(default_value = mphrl::experiment::presets::DEFAULT_PRESET)]
+        what: String,
+        /// The run's seed (overrides the configuration's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run directory (default: runs/NAME-seedSEED).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue the run in the directory from its checkpoint.
+        #[arg(long)]
+        resume: bool,
+        /// Stop after this many environment steps in all (resumable).
+        #[arg(long)]
+        max_steps: Option<u64>,
+        /// Actor threads (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Log lines instead of a progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Lists the presets, one line each.
+    Presets,
     /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
     Bench {
         /// Seconds per measured window (three windows after a warm-up).
@@ -194,6 +220,21 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Command::Train {
+            what,
+            seed,
+            out,
+            resume,
+            max_steps,
+            threads,
+            quiet,
+        } => train(&what, seed, out, resume, max_steps, threads, quiet),
+        Command::Presets => {
+            for p in mphrl::experiment::presets::presets() {
+                println!("{:<22} {}", p.name, p.description);
+            }
+            Ok(())
+        }
         Command::Bench { seconds } => {
             println!(
                 "environment throughput (one figure per line; reference from research/anchors.md)"
@@ -202,6 +243,168 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{r}");
             }
             Ok(())
+        }
+    }
+}
+
+/// `mphrl train`.
+fn train(
+    what: &str,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    resume: bool,
+    max_steps: Option<u64>,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    use mphrl::experiment::{presets, TrainConfig};
+    use mphrl::lifelong::Run;
+    let mut config = match presets::preset(what) {
+        Some(c) => c,
+        None if Path::new(what).exists() => TrainConfig::from_file(Path::new(what))?,
+        None => bail!("{what}: neither a preset (see `mphrl presets`) nor a configuration file"),
+    };
+    if let Some(s) = seed {
+        config.seed = s;
+    }
+    if threads.is_some() {
+        config.threads = threads;
+    }
+    let dir =
+        out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-seed{}", config.name, config.seed)));
+    let mut run = if resume && Run::checkpoint_path(&dir).exists() {
+        Run::resume(config.clone(), &dir)?
+    } else {
+        Run::create(config.clone(), &dir)?
+    };
+    let tasks = run.mazes().len();
+    println!(
+        "training {} (seed {}) on {} task(s); results in {}",
+        config.name,
+        config.seed,
+        tasks,
+        dir.display()
+    );
+    let mut observer = progress::Progress::new(&config, tasks, run.state(), max_steps, quiet);
+    let done = run.train(max_steps, &mut observer)?;
+    observer.finish();
+    let s = run.state();
+    for t in &s.tasks {
+        println!(
+            "task {} {:<12} {:>10} steps  {}",
+            t.index + 1,
+            t.name,
+            t.timesteps,
+            if t.solved { "solved" } else { "budget spent" }
+        );
+    }
+    if done {
+        println!(
+            "done: {} steps in all; metrics.csv and tasks.csv in {}",
+            s.total_timesteps,
+            dir.display()
+        );
+    } else {
+        println!(
+            "stopped at {} steps (--max-steps); continue with: mphrl train {what} --out {} --resume",
+            s.total_timesteps,
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+mod progress {
+    use indicatif::{ProgressBar, ProgressStyle};
+    use mphrl::experiment::TrainConfig;
+    use mphrl::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
+
+    /// A progress bar (or log lines with --quiet / without a terminal).
+    pub struct Progress {
+        bar: Option<ProgressBar>,
+        budget: u64,
+        tasks: usize,
+        done_budget: u64,
+    }
+
+    impl Progress {
+        pub fn new(
+            config: &TrainConfig,
+            tasks: usize,
+            state: &RunState,
+            max_steps: Option<u64>,
+            quiet: bool,
+        ) -> Self {
+            let budget = config.lifelong.task_budget;
+            let done_budget = budget * state.tasks.len() as u64;
+            let total = max_steps
+                .unwrap_or(budget * tasks as u64)
+                .min(budget * tasks as u64);
+            let bar = (!quiet).then(|| {
+                let b = ProgressBar::new(total);
+                b.set_style(
+                    ProgressStyle::with_template(
+                        "{bar:30} {percent:>3}% {msg} [{elapsed_precise}, ≤{eta_precise} left]",
+                    )
+                    .expect("a valid template"),
+                );
+                b.set_position(done_budget + state.task_timesteps);
+                b
+            });
+            Self {
+                bar,
+                budget,
+                tasks,
+                done_budget,
+            }
+        }
+
+        pub fn finish(&self) {
+            if let Some(b) = &self.bar {
+                b.finish_and_clear();
+            }
+        }
+    }
+
+    impl Observer for Progress {
+        fn iteration(&mut self, _run: &RunInfo<'_>, r: &IterationRecord) {
+            let line = format!(
+                "task {}/{} it {} | {} steps | success {:.2} (moving {:.2}) | return {:.1} | {:.0} steps/s",
+                r.task + 1,
+                self.tasks,
+                r.iteration,
+                r.timesteps,
+                r.stats.success_rate,
+                r.moving_success_rate,
+                r.stats.mean_return,
+                r.steps_per_second
+            );
+            match &self.bar {
+                Some(b) => {
+                    b.set_position(self.done_budget + r.task_timesteps);
+                    b.set_message(line);
+                }
+                None => tracing::info!("{line}"),
+            }
+        }
+
+        fn task_end(&mut self, run: &RunInfo<'_>, t: &TaskRecord) {
+            self.done_budget += self.budget;
+            let line = format!(
+                "task {} ({}) {} after {} steps",
+                t.index + 1,
+                run.mazes[t.index].name(),
+                if t.solved {
+                    "solved"
+                } else {
+                    "ran out of budget"
+                },
+                t.timesteps
+            );
+            match &self.bar {
+                Some(b) => b.println(line),
+                None => tracing::info!("{line}"),
+            }
         }
     }
 }

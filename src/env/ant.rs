@@ -7,6 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rapier3d::prelude::*;
 
+use super::EnvStateError;
 use crate::maze::WallBox;
 use crate::robot::{self, InsertOptions, RobotHandles};
 use crate::sim::{robot_groups, ContactForces, SimConfig, World, WorldSnapshot};
@@ -224,6 +225,28 @@ impl AntBody {
     /// whole-ant centre of mass [N·m, N, world].
     pub fn contact_forces(&self) -> &[[f32; 6]] {
         self.contacts.wrenches()
+    }
+
+    /// The physical state (the whole Rapier world and the last contact wrenches).
+    pub fn save_state(&self) -> Vec<u8> {
+        postcard::to_stdvec(&(self.world.snapshot(), self.contacts.wrenches()))
+            .expect("the world serializes")
+    }
+
+    /// Restores a state from [`AntBody::save_state`] of an ant built the same way.
+    pub fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
+        let (snapshot, wrenches): (WorldSnapshot, Vec<[f32; 6]>) =
+            postcard::from_bytes(bytes).map_err(|e| EnvStateError(format!("ant world: {e}")))?;
+        if wrenches.len() != self.contacts.wrenches().len() {
+            return Err(EnvStateError(format!(
+                "ant world: {} contact wrenches, this ant has {} bodies",
+                wrenches.len(),
+                self.contacts.wrenches().len()
+            )));
+        }
+        self.world.restore(&snapshot);
+        self.contacts.set_wrenches(&wrenches);
+        Ok(())
     }
 
     /// Whether the simulation state is finite.

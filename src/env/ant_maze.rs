@@ -25,7 +25,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::ant::AntBody;
-use super::{layout, maze_labels, Env, Failure, Info, LabelScheme, Labels, ObsRange, Step};
+use super::{
+    layout, maze_labels, Env, EnvStateError, Failure, Info, LabelScheme, Labels, ObsRange, Step,
+};
 use crate::maze::Maze;
 use crate::sim::{Lidar, LidarConfig, SimConfig};
 
@@ -270,5 +272,18 @@ impl Env for AntMaze {
                 reward_terms: [progress, control, contact, termination],
             },
         }
+    }
+
+    fn save_state(&self) -> Vec<u8> {
+        postcard::to_stdvec(&(self.ant.save_state(), self.distance, self.steps))
+            .expect("the world serializes")
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
+        let (ant, distance, steps): (Vec<u8>, f32, usize) =
+            postcard::from_bytes(bytes).map_err(|e| EnvStateError(format!("ant maze: {e}")))?;
+        self.ant.load_state(&ant)?;
+        (self.distance, self.steps) = (distance, steps);
+        Ok(())
     }
 }

@@ -9,7 +9,7 @@ pub mod vec_env;
 
 pub use ant_maze::{AntMaze, AntMazeConfig};
 pub use point_maze::{PointMaze, PointMazeConfig};
-pub use vec_env::{ActorStep, EpisodeSummary, VecEnv};
+pub use vec_env::{Actor, ActorState, ActorStep, EpisodeSummary, VecEnv};
 
 use serde::{Deserialize, Serialize};
 
@@ -223,7 +223,16 @@ pub trait Env: Send {
     fn reset(&mut self, seed: u64, obs: &mut [f32]);
     /// Applies `action` for one step and writes the next observation into `obs`.
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step;
+    /// The dynamic state (mid-episode physics, step counter) for a checkpoint.
+    fn save_state(&self) -> Vec<u8>;
+    /// Restores a state from [`Env::save_state`] of an environment built the same way.
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError>;
 }
+
+/// A saved environment state that does not fit the environment.
+#[derive(Debug, thiserror::Error)]
+#[error("environment state: {0}")]
+pub struct EnvStateError(pub String);
 
 impl<E: Env + ?Sized> Env for Box<E> {
     fn observation_dim(&self) -> usize {
@@ -252,5 +261,11 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
         (**self).step(action, obs)
+    }
+    fn save_state(&self) -> Vec<u8> {
+        (**self).save_state()
+    }
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
+        (**self).load_state(bytes)
     }
 }

@@ -27,7 +27,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{layout, maze_labels, Env, Info, LabelScheme, Labels, ObsRange, Step};
+use super::{layout, maze_labels, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange, Step};
 use crate::maze::{Maze, WallBox};
 use crate::sim::{Lidar, LidarConfig, SimConfig, World};
 
@@ -253,5 +253,17 @@ impl Env for PointMaze {
                 reward_terms: [progress, control, 0.0, 0.0],
             },
         }
+    }
+
+    fn save_state(&self) -> Vec<u8> {
+        postcard::to_stdvec(&(self.pos, self.vel, self.distance, self.steps))
+            .expect("plain data serializes")
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
+        let (pos, vel, distance, steps) =
+            postcard::from_bytes(bytes).map_err(|e| EnvStateError(format!("point maze: {e}")))?;
+        (self.pos, self.vel, self.distance, self.steps) = (pos, vel, distance, steps);
+        Ok(())
     }
 }

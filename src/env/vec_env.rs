@@ -10,7 +10,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{Env, Labels, Step};
+use serde::{Deserialize, Serialize};
+
+use super::{Env, EnvStateError, Labels, Step};
 
 /// Statistics of an episode that just ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +33,17 @@ pub struct ActorStep {
     /// Set when the episode ended at this step (the actor was then reset, and its
     /// observation is the next episode's first one).
     pub episode: Option<EpisodeSummary>,
+}
+
+/// A saved [`Actor`] (for checkpoints).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ActorState {
+    env: Vec<u8>,
+    seeds: ChaCha8Rng,
+    episode_return: f32,
+    length: usize,
+    obs: Vec<f32>,
+    final_obs: Vec<f32>,
 }
 
 /// One actor: an environment with automatic resets.
@@ -85,6 +98,36 @@ impl<E: Env> Actor<E> {
     /// The environment.
     pub fn env(&self) -> &E {
         &self.env
+    }
+
+    /// The actor's whole state (environment, seed stream, episode so far, observations).
+    pub fn save_state(&self) -> ActorState {
+        ActorState {
+            env: self.env.save_state(),
+            seeds: self.seeds.clone(),
+            episode_return: self.episode_return,
+            length: self.length,
+            obs: self.obs.clone(),
+            final_obs: self.final_obs.clone(),
+        }
+    }
+
+    /// Restores a state from [`Actor::save_state`] of an actor built the same way.
+    pub fn load_state(&mut self, s: &ActorState) -> Result<(), EnvStateError> {
+        if s.obs.len() != self.obs.len() || s.final_obs.len() != self.final_obs.len() {
+            return Err(EnvStateError(format!(
+                "observation of {} values, this environment has {}",
+                s.obs.len(),
+                self.obs.len()
+            )));
+        }
+        self.env.load_state(&s.env)?;
+        self.seeds = s.seeds.clone();
+        self.episode_return = s.episode_return;
+        self.length = s.length;
+        self.obs.copy_from_slice(&s.obs);
+        self.final_obs.copy_from_slice(&s.final_obs);
+        Ok(())
     }
 
     /// Applies `action`; when the episode ends, records its summary and resets.
@@ -186,6 +229,26 @@ impl<E: Env> VecEnv<E> {
     /// Actor `i`'s current observation.
     pub fn observation(&self, i: usize) -> &[f32] {
         self.actors[i].observation()
+    }
+
+    /// Every actor's state (for checkpoints).
+    pub fn save_state(&self) -> Vec<ActorState> {
+        self.actors.iter().map(Actor::save_state).collect()
+    }
+
+    /// Restores the actors from [`VecEnv::save_state`] of a VecEnv built the same way.
+    pub fn load_state(&mut self, states: &[ActorState]) -> Result<(), EnvStateError> {
+        if states.len() != self.actors.len() {
+            return Err(EnvStateError(format!(
+                "{} actors saved, this run has {}",
+                states.len(),
+                self.actors.len()
+            )));
+        }
+        for (a, s) in self.actors.iter_mut().zip(states) {
+            a.load_state(s)?;
+        }
+        Ok(())
     }
 
     /// Resets every actor (new episode from its seed stream).

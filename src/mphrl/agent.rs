@@ -220,7 +220,8 @@ fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
 /// The agent: subpolicies, gating controller, value baseline, normalizers and optimizers.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Agent {
-    /// Its configuration.
+    /// Its configuration (not serialized: a checkpoint's run configuration holds it).
+    #[serde(skip)]
     pub config: AgentConfig,
     /// Observation size.
     pub obs_dim: usize,

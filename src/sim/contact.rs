@@ -35,6 +35,11 @@ impl ContactForces {
         &self.wrenches
     }
 
+    /// Overwrites the wrenches (restoring a saved state); `wrenches` has one per body.
+    pub fn set_wrenches(&mut self, wrenches: &[BodyContactForces]) {
+        self.wrenches.copy_from_slice(wrenches);
+    }
+
     /// Recomputes the wrenches from the contacts the solver used in the world's last
     /// physics step (impulses divided by `dt`), with torques about `reference` [m, world].
     pub fn update(&mut self, world: &World, reference: Vector) {

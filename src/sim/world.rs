@@ -49,7 +49,7 @@ impl SimConfig {
 }
 
 /// The Rapier state that a snapshot restores (everything but the stateless pipelines).
-#[derive(Clone)]
+#[derive(Clone, Serialize, Deserialize)]
 pub struct WorldSnapshot {
     islands: IslandManager,
     broad_phase: BroadPhaseBvh,

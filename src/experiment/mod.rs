@@ -1,0 +1,6 @@
+//! The paper's experiments: run configurations and named presets.
+
+pub mod config;
+pub mod presets;
+
+pub use config::{ConfigError, EnvConfig, TrainConfig};

@@ -1,0 +1,544 @@
+//! The lifelong loop, Algorithm 2: for each task in turn, keep the subpolicies, RESET the
+//! gating controller, its target, the value baseline, the normalizer and the optimizers,
+//! and train (Algorithm 1) until the moving success rate reaches the threshold or the
+//! task's budget is spent; record the timesteps each task took.
+//!
+//! A run lives in a directory: `config.toml` (the resolved configuration), `metrics.csv`
+//! (one row per iteration), `tasks.csv` (timesteps per task), `checkpoint.bin` (everything
+//! needed to continue exactly, written atomically after every iteration) and
+//! `policy-after-task-N.json` (the subpolicies after each task, for the "experience"
+//! experiment). An interrupted run resumes from its checkpoint and continues as if it had
+//! not stopped.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::{ActorState, Env, VecEnv};
+use crate::experiment::config::{ConfigError, TrainConfig};
+use crate::io::write_atomic;
+use crate::maze::{Maze, MazeError};
+use crate::mphrl::{Agent, IterationStats, Method, MixturePolicy, TaskProgress};
+
+/// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LifelongConfig {
+    /// Environment steps a task may take before it is given up [steps].
+    pub task_budget: u64,
+    /// Moving success rate at which a task counts as solved.
+    pub success_threshold: f32,
+    /// Iterations in the moving average (restarted per task).
+    pub success_window: usize,
+    /// RESET per task: re-initialize the gating controller, its target, the value
+    /// baseline, the normalizer and the optimizers (the paper: on).
+    pub reset: bool,
+    /// Keep the gating controller across tasks (the "gating-controller transfer" ablation).
+    pub transfer_gating: bool,
+    /// Re-initialize the subpolicies for every task (the "subpolicy transfer" ablation;
+    /// always on for the PPO baseline, as in the paper).
+    pub reinit_subpolicies: bool,
+    /// Start from the subpolicies saved in this file (`policy-after-task-N.json` of an
+    /// earlier run: the "experience" experiment).
+    pub start_from: Option<PathBuf>,
+}
+
+impl Default for LifelongConfig {
+    fn default() -> Self {
+        Self {
+            task_budget: 30_000_000,
+            success_threshold: 0.8,
+            success_window: 10,
+            reset: true,
+            transfer_gating: false,
+            reinit_subpolicies: false,
+            start_from: None,
+        }
+    }
+}
+
+/// How a task ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskRecord {
+    /// Task index (0-based).
+    pub index: usize,
+    /// The task's maze name.
+    pub name: String,
+    /// Environment steps it took.
+    pub timesteps: u64,
+    /// Whether the threshold was reached (else the budget ran out).
+    pub solved: bool,
+}
+
+/// Where the run is.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// Current task index.
+    pub task: usize,
+    /// Steps in the current task.
+    pub task_timesteps: u64,
+    /// Steps in the whole run.
+    pub total_timesteps: u64,
+    /// Iterations in the whole run.
+    pub iteration: u64,
+    /// Success rates of the current task's last iterations in which episodes ended (the
+    /// moving window).
+    pub window: Vec<f32>,
+    /// Finished tasks.
+    pub tasks: Vec<TaskRecord>,
+    /// Whether the agent was prepared (RESET) for the current task.
+    pub task_prepared: bool,
+}
+
+impl RunState {
+    /// Whether every task has ended.
+    pub fn finished(&self, tasks: usize) -> bool {
+        self.task >= tasks
+    }
+}
+
+/// One row of `metrics.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct IterationRecord {
+    /// Task index.
+    pub task: usize,
+    /// Iteration of the run (1-based).
+    pub iteration: u64,
+    /// Steps in the whole run after this iteration.
+    pub timesteps: u64,
+    /// Steps in this task after this iteration.
+    pub task_timesteps: u64,
+    /// Moving success rate of the task.
+    pub moving_success_rate: f32,
+    /// The iteration's statistics.
+    #[serde(flatten)]
+    pub stats: IterationStats,
+    /// Environment steps per second of wall time in this iteration (the only column that
+    /// depends on the machine).
+    pub steps_per_second: f64,
+}
+
+/// What watches a run (a progress bar, a log).
+pub trait Observer {
+    /// After every iteration.
+    fn iteration(&mut self, run: &RunInfo<'_>, record: &IterationRecord);
+    /// When a task ends.
+    fn task_end(&mut self, run: &RunInfo<'_>, record: &TaskRecord);
+}
+
+/// Read-only facts about a run for observers.
+pub struct RunInfo<'a> {
+    /// The configuration.
+    pub config: &'a TrainConfig,
+    /// The task mazes.
+    pub mazes: &'a [Maze],
+}
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A configuration problem.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A task's maze file.
+    #[error(transparent)]
+    Maze(#[from] MazeError),
+    /// Building the agent.
+    #[error(transparent)]
+    Agent(#[from] crate::mphrl::agent::AgentError),
+    /// A file of the run directory.
+    #[error("{file}: {message}")]
+    File {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+fn file_error(path: &Path, message: impl std::fmt::Display) -> RunError {
+    RunError::File {
+        file: path.display().to_string(),
+        message: message.to_string(),
+    }
+}
+
+const MAGIC: &[u8; 8] = b"MPHRLCK1";
+
+/// What `checkpoint.bin` holds (postcard after an 8-byte magic). The configuration is
+/// kept as its TOML text: its tagged enums need a self-describing format.
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    config: String,
+    agent: Agent,
+    state: RunState,
+    actors: Vec<ActorState>,
+}
+
+/// A training run bound to its directory.
+pub struct Run {
+    config: TrainConfig,
+    dir: PathBuf,
+    mazes: Vec<Maze>,
+    agent: Agent,
+    state: RunState,
+    envs: Option<VecEnv<Box<dyn Env>>>,
+}
+
+impl Run {
+    /// The checkpoint file of a run directory.
+    pub fn checkpoint_path(dir: &Path) -> PathBuf {
+        dir.join("checkpoint.bin")
+    }
+
+    /// Starts a new run in `dir` (created if needed; refused if it already holds a run,
+    /// so nothing is overwritten).
+    pub fn create(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
+        config.validate("<config>")?;
+        if Self::checkpoint_path(dir).exists() || dir.join("metrics.csv").exists() {
+            return Err(file_error(
+                dir,
+                "holds a run already: resume it (--resume) or choose another directory",
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+        let mazes = config.env.load_mazes()?;
+        let probe = config.env.build(mazes[0].clone());
+        let mut agent = Agent::new(
+            config.agent.clone(),
+            probe.observation_dim(),
+            probe.action_dim(),
+            config.seed,
+        )?;
+        if let Some(file) = &config.lifelong.start_from {
+            agent.policy = load_policy(file, &agent.policy)?;
+        }
+        write_atomic(&dir.join("config.toml"), config.to_toml().as_bytes())
+            .map_err(|e| file_error(&dir.join("config.toml"), e))?;
+        let run = Self {
+            config,
+            dir: dir.to_path_buf(),
+            mazes,
+            agent,
+            state: RunState::default(),
+            envs: None,
+        };
+        run.write_metrics_header()?;
+        run.write_tasks()?;
+        Ok(run)
+    }
+
+    /// Continues the run in `dir` from its checkpoint. `config` must be the run's own
+    /// (the one in its `config.toml`); another is refused.
+    pub fn resume(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
+        let path = Self::checkpoint_path(dir);
+        let bytes = std::fs::read(&path).map_err(|e| file_error(&path, e))?;
+        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(file_error(&path, "not an mphrl checkpoint (bad header)"));
+        }
+        let ck: Checkpoint = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+            file_error(
+                &path,
+                format!("corrupt or from another version of mphrl ({e})"),
+            )
+        })?;
+        if ck.config != config.to_toml() {
+            return Err(file_error(
+                &path,
+                "was written by a run with another configuration (compare with config.toml beside it)",
+            ));
+        }
+        let mazes = config.env.load_mazes()?;
+        let probe = config.env.build(mazes[0].clone());
+        if ck.agent.obs_dim != probe.observation_dim() || ck.agent.act_dim != probe.action_dim() {
+            return Err(file_error(
+                &path,
+                "networks do not fit the environment's observation and action sizes",
+            ));
+        }
+        let mut agent = ck.agent;
+        agent.config = config.agent.clone();
+        let mut run = Self {
+            config,
+            dir: dir.to_path_buf(),
+            mazes,
+            agent,
+            state: ck.state,
+            envs: None,
+        };
+        if !run.state.finished(run.mazes.len()) {
+            let mut envs = run.build_envs();
+            envs.load_state(&ck.actors)
+                .map_err(|e| file_error(&path, e))?;
+            run.envs = Some(envs);
+        }
+        run.truncate_metrics()?;
+        Ok(run)
+    }
+
+    /// The run's state.
+    pub fn state(&self) -> &RunState {
+        &self.state
+    }
+
+    /// The agent.
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    /// The task mazes.
+    pub fn mazes(&self) -> &[Maze] {
+        &self.mazes
+    }
+
+    fn build_envs(&self) -> VecEnv<Box<dyn Env>> {
+        let maze = &self.mazes[self.state.task];
+        let envs = (0..self.config.agent.ppo.actors)
+            .map(|_| self.config.env.build(maze.clone()))
+            .collect();
+        // Each task's reset seeds: a stream of the run seed and the task.
+        let seed =
+            self.config.seed ^ (0x9E37_79B9_7F4A_7C15u64.wrapping_mul(self.state.task as u64 + 1));
+        let v = VecEnv::new(envs, seed);
+        match self.config.threads {
+            Some(t) => v.with_threads(t),
+            None => v,
+        }
+    }
+
+    /// Trains until every task has ended, or until the run has taken `max_steps` steps in
+    /// all (then it can be resumed). Returns whether every task has ended.
+    pub fn train(
+        &mut self,
+        max_steps: Option<u64>,
+        observer: &mut dyn Observer,
+    ) -> Result<bool, RunError> {
+        let lc = self.config.lifelong.clone();
+        while !self.state.finished(self.mazes.len()) {
+            if max_steps.is_some_and(|m| self.state.total_timesteps >= m) {
+                return Ok(false);
+            }
+            if !self.state.task_prepared {
+                self.prepare_task()?;
+            }
+            let mut envs = match self.envs.take() {
+                Some(e) => e,
+                None => self.build_envs(),
+            };
+            let t0 = Instant::now();
+            let progress = TaskProgress {
+                source_task: self.state.task == 0 && lc.start_from.is_none(),
+                timesteps: self.state.task_timesteps,
+                budget: lc.task_budget,
+            };
+            let (rollout, episodes) = self.agent.collect(&mut envs);
+            let stats = self.agent.update(&rollout, &episodes, progress);
+            let steps = rollout.len() as u64;
+            let s = &mut self.state;
+            s.task_timesteps += steps;
+            s.total_timesteps += steps;
+            s.iteration += 1;
+            // Iterations in which no episode ended carry no success rate.
+            if stats.episodes > 0 {
+                s.window.push(stats.success_rate);
+                if s.window.len() > lc.success_window {
+                    s.window.remove(0);
+                }
+            }
+            let moving = if s.window.is_empty() {
+                0.0
+            } else {
+                s.window.iter().sum::<f32>() / s.window.len() as f32
+            };
+            let record = IterationRecord {
+                task: s.task,
+                iteration: s.iteration,
+                timesteps: s.total_timesteps,
+                task_timesteps: s.task_timesteps,
+                moving_success_rate: moving,
+                stats,
+                steps_per_second: steps as f64 / t0.elapsed().as_secs_f64(),
+            };
+            self.append_metrics(&record)?;
+            let info = RunInfo {
+                config: &self.config,
+                mazes: &self.mazes,
+            };
+            observer.iteration(&info, &record);
+            let solved = moving >= lc.success_threshold;
+            if solved || self.state.task_timesteps >= lc.task_budget {
+                let task = TaskRecord {
+                    index: self.state.task,
+                    name: self.mazes[self.state.task].name().to_string(),
+                    timesteps: self.state.task_timesteps,
+                    solved,
+                };
+                let policy_file = self
+                    .dir
+                    .join(format!("policy-after-task-{}.json", self.state.task + 1));
+                let text = serde_json::to_string(&self.agent.policy).expect("a policy serializes");
+                write_atomic(&policy_file, text.as_bytes())
+                    .map_err(|e| file_error(&policy_file, e))?;
+                self.state.tasks.push(task.clone());
+                self.state.task += 1;
+                self.state.task_timesteps = 0;
+                self.state.window.clear();
+                self.state.task_prepared = false;
+                self.write_tasks()?;
+                observer.task_end(&info_of(&self.config, &self.mazes), &task);
+                self.envs = None;
+            } else {
+                self.envs = Some(envs);
+            }
+            self.write_checkpoint()?;
+        }
+        Ok(true)
+    }
+
+    /// RESET (and the ablations) at the start of a task after the first.
+    fn prepare_task(&mut self) -> Result<(), RunError> {
+        let lc = &self.config.lifelong;
+        if self.state.task > 0 {
+            let ppo = self.config.agent.method == Method::Ppo;
+            if lc.reset || ppo {
+                self.agent.reset_task_parts(!lc.transfer_gating || ppo)?;
+            }
+            if lc.reinit_subpolicies || ppo {
+                self.agent.reinit_subpolicies()?;
+            }
+        }
+        self.state.task_prepared = true;
+        Ok(())
+    }
+
+    fn write_checkpoint(&self) -> Result<(), RunError> {
+        let ck = Checkpoint {
+            config: self.config.to_toml(),
+            agent: self.agent.clone(),
+            state: self.state.clone(),
+            actors: self
+                .envs
+                .as_ref()
+                .map(|e| e.save_state())
+                .unwrap_or_default(),
+        };
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend(postcard::to_stdvec(&ck).expect("a checkpoint serializes"));
+        let path = Self::checkpoint_path(&self.dir);
+        write_atomic(&path, &bytes).map_err(|e| file_error(&path, e))
+    }
+
+    fn metrics_path(&self) -> PathBuf {
+        self.dir.join("metrics.csv")
+    }
+
+    fn write_metrics_header(&self) -> Result<(), RunError> {
+        let path = self.metrics_path();
+        write_atomic(&path, (METRICS_HEADER.join(",") + "\n").as_bytes())
+            .map_err(|e| file_error(&path, e))
+    }
+
+    fn append_metrics(&self, r: &IterationRecord) -> Result<(), RunError> {
+        let path = self.metrics_path();
+        let s = &r.stats;
+        let p = &s.ppo;
+        let row = [
+            r.task.to_string(),
+            r.iteration.to_string(),
+            r.timesteps.to_string(),
+            r.task_timesteps.to_string(),
+            s.success_rate.to_string(),
+            r.moving_success_rate.to_string(),
+            s.mean_return.to_string(),
+            s.mean_length.to_string(),
+            s.episodes.to_string(),
+            p.policy_loss.to_string(),
+            p.value_loss.to_string(),
+            p.approx_kl.to_string(),
+            p.clip_fraction.to_string(),
+            p.explained_variance.to_string(),
+            s.gating_loss.to_string(),
+            s.gating_accuracy.to_string(),
+            s.lr_mult.to_string(),
+            format!("{:.1}", r.steps_per_second),
+        ];
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| file_error(&path, e))?;
+        writeln!(f, "{}", row.join(",")).map_err(|e| file_error(&path, e))
+    }
+
+    /// Drops metrics rows written after the checkpoint (an iteration that ran but whose
+    /// checkpoint was not written is redone, and rewrites the same row).
+    fn truncate_metrics(&self) -> Result<(), RunError> {
+        let path = self.metrics_path();
+        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+        let keep: Vec<&str> = text
+            .lines()
+            .take(1 + self.state.iteration as usize)
+            .collect();
+        write_atomic(&path, (keep.join("\n") + "\n").as_bytes()).map_err(|e| file_error(&path, e))
+    }
+
+    fn write_tasks(&self) -> Result<(), RunError> {
+        let path = self.dir.join("tasks.csv");
+        let mut text = String::from("task,name,timesteps,solved\n");
+        for t in &self.state.tasks {
+            text += &format!("{},{},{},{}\n", t.index, t.name, t.timesteps, t.solved);
+        }
+        write_atomic(&path, text.as_bytes()).map_err(|e| file_error(&path, e))
+    }
+}
+
+fn info_of<'a>(config: &'a TrainConfig, mazes: &'a [Maze]) -> RunInfo<'a> {
+    RunInfo { config, mazes }
+}
+
+/// Column names of `metrics.csv`.
+pub const METRICS_HEADER: [&str; 18] = [
+    "task",
+    "iteration",
+    "timesteps",
+    "task_timesteps",
+    "success_rate",
+    "moving_success_rate",
+    "mean_return",
+    "mean_length",
+    "episodes",
+    "policy_loss",
+    "value_loss",
+    "approx_kl",
+    "clip_fraction",
+    "explained_variance",
+    "gating_loss",
+    "gating_accuracy",
+    "lr_mult",
+    "steps_per_second",
+];
+
+/// Loads subpolicies saved by a run (`policy-after-task-N.json`), checking they fit.
+pub fn load_policy(path: &Path, like: &MixturePolicy) -> Result<MixturePolicy, RunError> {
+    let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
+    let p: MixturePolicy = serde_json::from_str(&text)
+        .map_err(|e| file_error(path, format!("not a saved policy ({e})")))?;
+    let sizes = |m: &MixturePolicy| {
+        m.subpolicies
+            .iter()
+            .map(|s| s.sizes().to_vec())
+            .collect::<Vec<_>>()
+    };
+    if sizes(&p) != sizes(like) {
+        return Err(file_error(
+            path,
+            format!(
+                "subpolicies of sizes {:?}, this run needs {:?}",
+                sizes(&p),
+                sizes(like)
+            ),
+        ));
+    }
+    Ok(p)
+}

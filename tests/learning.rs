@@ -1,0 +1,421 @@
+//! The learning side: gradients against finite differences, GAE, per-sample labels, and
+//! small point-maze runs that must measurably learn, decompose and transfer.
+
+use mphrl::env::{LabelScheme, PointMazeConfig};
+use mphrl::experiment::{EnvConfig, TrainConfig};
+use mphrl::lifelong::{IterationRecord, LifelongConfig, Observer, Run, RunInfo, TaskRecord};
+use mphrl::mphrl::model_primitive::Transitions;
+use mphrl::mphrl::policy::{mixture, PolicyGrad};
+use mphrl::mphrl::ppo::{gae, gather_columns, Rollout};
+use mphrl::mphrl::{AgentConfig, HandDesigned, Method, MixturePolicy, ModelPrimitives, PpoConfig};
+
+use nalgebra::DMatrix;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
+
+fn random_matrix(rows: usize, cols: usize, rng: &mut ChaCha8Rng) -> DMatrix<f32> {
+    DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-1.0..1.0))
+}
+
+/// Σ_i w_i log π(a_i|s_i) of the mixture with fixed gating weights, in f64.
+fn objective(
+    p: &MixturePolicy,
+    x: &DMatrix<f32>,
+    a: &DMatrix<f32>,
+    log_g: &DMatrix<f32>,
+    w: &[f32],
+) -> f64 {
+    let (mut caches, mut log_n, mut log_pi, mut resp) = (
+        Vec::new(),
+        DMatrix::zeros(0, 0),
+        Vec::new(),
+        DMatrix::zeros(0, 0),
+    );
+    p.log_densities(x, a, &mut caches, &mut log_n);
+    mixture(log_g, &log_n, &mut log_pi, &mut resp);
+    log_pi
+        .iter()
+        .zip(w)
+        .map(|(l, w)| (*l as f64) * (*w as f64))
+        .sum()
+}
+
+#[test]
+fn mixture_policy_gradient_matches_finite_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let (d, ad, k, n) = (5, 3, 3, 7);
+    let mut p = MixturePolicy::new(k, d, ad, &[6, 6], &mut rng).unwrap();
+    for l in &mut p.log_std {
+        l.iter_mut().for_each(|v| *v = rng.random_range(-0.5..0.3));
+    }
+    let x = random_matrix(d, n, &mut rng);
+    let a = random_matrix(ad, n, &mut rng);
+    let logits = random_matrix(k, n, &mut rng);
+    let mut log_g = DMatrix::zeros(k, n);
+    mphrl::mphrl::gating::log_softmax_columns(&logits, &mut log_g);
+    let w: Vec<f32> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+
+    let (mut caches, mut log_n, mut log_pi, mut resp) = (
+        Vec::new(),
+        DMatrix::zeros(0, 0),
+        Vec::new(),
+        DMatrix::zeros(0, 0),
+    );
+    p.log_densities(&x, &a, &mut caches, &mut log_n);
+    mixture(&log_g, &log_n, &mut log_pi, &mut resp);
+    let mut grad = PolicyGrad::new(&p);
+    p.backward(&mut caches, &a, &resp, &w, &mut grad);
+
+    let h = 1e-2f32;
+    let mut worst = 0.0f64;
+    let mut check = |analytic: f32, plus: f64, minus: f64| {
+        let numeric = (plus - minus) / (2.0 * h as f64);
+        let err = (numeric - analytic as f64).abs();
+        let rel = err / numeric.abs().max(1e-2);
+        worst = worst.max(rel.min(err * 1e2));
+        assert!(
+            err < 2e-3 || rel < 2e-2,
+            "analytic {analytic} numeric {numeric}"
+        );
+    };
+    for s in 0..k {
+        for j in (0..p.subpolicies[s].num_params()).step_by(3) {
+            let mut q = p.clone();
+            q.subpolicies[s].params_mut()[j] += h;
+            let plus = objective(&q, &x, &a, &log_g, &w);
+            q.subpolicies[s].params_mut()[j] -= 2.0 * h;
+            let minus = objective(&q, &x, &a, &log_g, &w);
+            check(grad.nets[s][j], plus, minus);
+        }
+        for j in 0..ad {
+            let mut q = p.clone();
+            q.log_std[s][j] += h;
+            let plus = objective(&q, &x, &a, &log_g, &w);
+            q.log_std[s][j] -= 2.0 * h;
+            let minus = objective(&q, &x, &a, &log_g, &w);
+            check(grad.log_std[s][j], plus, minus);
+        }
+    }
+    println!("worst scaled error {worst:.2e}");
+}
+
+#[test]
+fn gae_bootstraps_at_truncation_and_the_rollout_end_but_not_at_terminals() {
+    // One actor, 5 steps: terminal at t=1, truncation at t=3, rollout cut after t=4.
+    let r = Rollout {
+        actors: 1,
+        steps: 5,
+        rewards: vec![1.0, 2.0, 0.5, 1.5, -1.0],
+        terminated: vec![false, true, false, false, false],
+        truncated: vec![false, false, false, true, false],
+        ..Rollout::default()
+    };
+    let v = [0.3, 0.1, 0.7, 0.2, 0.4];
+    let next_v = [9.0, 9.0, 9.0, 0.6, 0.8]; // only used where the episode is cut
+    let (g, l) = (0.9f32, 0.8f32);
+    let (adv, ret) = gae(&r, &v, &next_v, g, l);
+    let d4 = -1.0 + g * 0.8 - 0.4;
+    let d3 = 1.5 + g * 0.6 - 0.2;
+    let d2 = 0.5 + g * 0.2 - 0.7;
+    let d1 = 2.0 - 0.1;
+    let d0 = 1.0 + g * 0.1 - 0.3;
+    let expect = [d0 + g * l * d1, d1, d2 + g * l * d3, d3, d4];
+    for (a, e) in adv.iter().zip(expect) {
+        assert!((a - e).abs() < 1e-6, "{adv:?} vs {expect:?}");
+    }
+    for i in 0..5 {
+        assert!((ret[i] - (adv[i] + v[i])).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn labels_stay_with_their_samples_through_a_shuffle() {
+    // The hand-designed primitive that is noise-free in a sample's region must win the
+    // likelihood for that sample, also after the batch is shuffled (the authors' bug).
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (d, k, n) = (20, 4, 64);
+    let obs = random_matrix(d, n, &mut rng);
+    let next = random_matrix(d, n, &mut rng);
+    let actions = random_matrix(2, n, &mut rng);
+    let truth: Vec<usize> = (0..n).map(|_| rng.random_range(0..k)).collect();
+    let labels = DMatrix::from_fn(k, n, |r, c| (truth[c] == r) as u8 as f32);
+    let mut order: Vec<usize> = (0..n).collect();
+    rand::seq::SliceRandom::shuffle(order.as_mut_slice(), &mut rng);
+    let (mut so, mut sn, mut sa, mut sl) = (
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+    );
+    gather_columns(&obs, &order, &mut so);
+    gather_columns(&next, &order, &mut sn);
+    gather_columns(&actions, &order, &mut sa);
+    gather_columns(&labels, &order, &mut sl);
+    let mp = HandDesigned {
+        k,
+        sigma_inside: 0.0,
+        sigma_outside: 0.5,
+    };
+    let mut ll = DMatrix::zeros(0, 0);
+    let std = vec![0.7; d];
+    mp.log_likelihoods(
+        &Transitions {
+            obs: &so,
+            actions: &sa,
+            next_obs: &sn,
+            labels: &sl,
+        },
+        &std,
+        &mut rng,
+        &mut ll,
+    );
+    for (j, &i) in order.iter().enumerate() {
+        let best = (0..k)
+            .max_by(|&a, &b| ll[(a, j)].total_cmp(&ll[(b, j)]))
+            .unwrap();
+        assert_eq!(best, truth[i], "sample {i} after the shuffle");
+    }
+}
+
+/// Collects every iteration record and task record.
+#[derive(Default)]
+struct Recorder {
+    iterations: Vec<IterationRecord>,
+    tasks: Vec<TaskRecord>,
+}
+
+impl Observer for Recorder {
+    fn iteration(&mut self, _: &RunInfo<'_>, r: &IterationRecord) {
+        self.iterations.push(r.clone());
+    }
+    fn task_end(&mut self, _: &RunInfo<'_>, t: &TaskRecord) {
+        self.tasks.push(t.clone());
+    }
+}
+
+fn maze(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("mazes")
+        .join(name)
+}
+
+fn point_config(
+    name: &str,
+    tasks: Vec<PathBuf>,
+    method: Method,
+    labels: LabelScheme,
+    budget: u64,
+) -> TrainConfig {
+    TrainConfig {
+        name: name.into(),
+        seed: 0,
+        threads: Some(2),
+        env: EnvConfig::PointMaze {
+            tasks,
+            config: PointMazeConfig::default(),
+        },
+        agent: AgentConfig {
+            method,
+            labels,
+            policy_hidden: if method == Method::Ppo {
+                vec![64, 64]
+            } else {
+                vec![16, 16]
+            },
+            ppo: PpoConfig {
+                actors: 8,
+                steps_per_actor: 256,
+                minibatch_per_actor: 64,
+                ..PpoConfig::default()
+            },
+            ..AgentConfig::default()
+        },
+        lifelong: LifelongConfig {
+            task_budget: budget,
+            ..LifelongConfig::default()
+        },
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mphrl-learning-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn train(config: TrainConfig, dir: &std::path::Path) -> (Run, Recorder) {
+    let mut run = Run::create(config, dir).unwrap();
+    let mut rec = Recorder::default();
+    assert!(run.train(None, &mut rec).unwrap());
+    (run, rec)
+}
+
+#[test]
+fn ppo_learns_to_reach_the_goal_of_a_short_maze() {
+    let dir = scratch("ppo");
+    let config = point_config(
+        "ppo-l",
+        vec![maze("l-maze.toml")],
+        Method::Ppo,
+        LabelScheme::Corridor,
+        600_000,
+    );
+    let (_, rec) = train(config, &dir);
+    let first = rec.iterations.first().unwrap();
+    let t = &rec.tasks[0];
+    assert!(
+        t.solved,
+        "PPO did not reach an 80% success rate within {} steps",
+        t.timesteps
+    );
+    assert!(
+        first.stats.success_rate < 0.5,
+        "the untrained policy already succeeds"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mphrl_learns_and_its_gating_controller_agrees_with_the_corridor_labels() {
+    let dir = scratch("mphrl");
+    let config = point_config(
+        "mphrl-d",
+        vec![maze("d-maze.toml")],
+        Method::Mphrl,
+        LabelScheme::Corridor,
+        1_500_000,
+    );
+    let (_, rec) = train(config, &dir);
+    let t = &rec.tasks[0];
+    assert!(
+        t.solved,
+        "MPHRL did not solve the D-Maze within {} steps",
+        t.timesteps
+    );
+    let last = rec.iterations.last().unwrap();
+    assert!(
+        last.stats.gating_accuracy >= 0.9,
+        "gating accuracy {} after training",
+        last.stats.gating_accuracy
+    );
+    assert!(
+        rec.iterations[0].stats.gating_accuracy < 0.6,
+        "an untrained gating controller is not that good"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
+    let dir = scratch("lifelong");
+    let tasks = vec![
+        maze("d-maze.toml"),
+        maze("10-maze/01.toml"),
+        maze("10-maze/02.toml"),
+    ];
+    let config = point_config(
+        "lifelong-3",
+        tasks,
+        Method::Mphrl,
+        LabelScheme::Corridor,
+        1_500_000,
+    );
+    let (_, rec) = train(config, &dir);
+    let steps: Vec<u64> = rec.tasks.iter().map(|t| t.timesteps).collect();
+    assert!(rec.tasks.iter().all(|t| t.solved), "{:?}", rec.tasks);
+    assert!(
+        steps[1] < steps[0] && steps[2] < steps[0],
+        "timesteps per task {steps:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
+    let tasks = vec![maze("l-maze.toml"), maze("10-maze/01.toml")];
+    let config = point_config(
+        "resume",
+        tasks,
+        Method::Mphrl,
+        LabelScheme::Corridor,
+        60_000,
+    );
+    let whole = scratch("whole");
+    let (_, _) = train(config.clone(), &whole);
+
+    let parts = scratch("parts");
+    let mut run = Run::create(config.clone(), &parts).unwrap();
+    assert!(!run.train(Some(30_000), &mut Recorder::default()).unwrap());
+    drop(run);
+    let mut run = Run::resume(config.clone(), &parts).unwrap();
+    assert!(
+        run.train(Some(70_000), &mut Recorder::default()).unwrap()
+            || run.state().total_timesteps >= 70_000
+    );
+    drop(run);
+    let mut run = Run::resume(config.clone(), &parts).unwrap();
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+
+    // Every metrics column but the wall-clock speed is identical.
+    let rows = |dir: &PathBuf| -> Vec<String> {
+        std::fs::read_to_string(dir.join("metrics.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect()
+    };
+    assert!(rows(&whole).len() > 10);
+    assert_eq!(rows(&whole), rows(&parts));
+    assert_eq!(
+        std::fs::read_to_string(whole.join("tasks.csv")).unwrap(),
+        std::fs::read_to_string(parts.join("tasks.csv")).unwrap()
+    );
+
+    // Another configuration, a corrupt file: clear errors, nothing destroyed.
+    let mut other = config.clone();
+    other.agent.policy_hidden = vec![32, 32];
+    let err = Run::resume(other, &parts).err().unwrap().to_string();
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("another configuration"),
+        "{err}"
+    );
+    let ck = Run::checkpoint_path(&parts);
+    let good = std::fs::read(&ck).unwrap();
+    std::fs::write(&ck, &good[..good.len() / 2]).unwrap();
+    let err = Run::resume(config.clone(), &parts)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("corrupt"),
+        "{err}"
+    );
+    std::fs::write(&ck, b"not a checkpoint").unwrap();
+    let err = Run::resume(config.clone(), &parts)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("not an mphrl checkpoint"), "{err}");
+    let err = Run::create(config, &parts).err().unwrap().to_string();
+    assert!(err.contains("holds a run already"), "{err}");
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&parts);
+}
+
+#[test]
+fn configuration_files_reject_unknown_keys_and_name_the_file() {
+    let preset = mphrl::experiment::presets::preset("point-l-maze-mphrl").unwrap();
+    let text = preset.to_toml();
+    let back = TrainConfig::from_toml_str(&text, "x.toml").unwrap();
+    assert_eq!(back, preset);
+    let bad = text.replace("[agent.ppo]", "[agent.ppo]\nlearning_rate = 0.1");
+    let err = TrainConfig::from_toml_str(&bad, "bad.toml")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("bad.toml") && err.contains("learning_rate"),
+        "{err}"
+    );
+}
