@@ -419,3 +419,71 @@ fn configuration_files_reject_unknown_keys_and_name_the_file() {
         "{err}"
     );
 }
+
+/// Point-mass actors spread over the three corridor environments of `dir`.
+fn corridor_envs(dir: &str, actors: usize, seed: u64) -> mphrl::env::VecEnv<mphrl::env::PointMaze> {
+    let mazes: Vec<mphrl::maze::Maze> = (1..=3)
+        .map(|i| mphrl::maze::Maze::from_file(maze(&format!("corridors/{dir}-{i}.toml"))).unwrap())
+        .collect();
+    let envs = (0..actors)
+        .map(|i| mphrl::env::PointMaze::new(mazes[i % 3].clone(), PointMazeConfig::default()))
+        .collect();
+    mphrl::env::VecEnv::new(envs, seed).with_threads(2)
+}
+
+#[test]
+fn learned_primitives_each_predict_their_own_corridors_best() {
+    use mphrl::mphrl::model_primitive::{learn_primitive, LearnPrimitivesConfig, Learned};
+    let mut config = LearnPrimitivesConfig {
+        steps: 60_000,
+        ..LearnPrimitivesConfig::default()
+    };
+    config.agent.ppo = PpoConfig {
+        actors: 8,
+        steps_per_actor: 256,
+        minibatch_per_actor: 64,
+        ..PpoConfig::default()
+    };
+    let dirs = ["e", "n", "w", "s"];
+    let nets: Vec<_> = dirs
+        .iter()
+        .map(|d| {
+            learn_primitive(&mut corridor_envs(d, 8, 1), &config, 1, |_, _, _| {})
+                .unwrap()
+                .0
+        })
+        .collect();
+    let learned = Learned { nets };
+    let path = std::env::temp_dir().join(format!("mphrl-primitives-{}.json", std::process::id()));
+    learned.save(&path).unwrap();
+    let loaded = Learned::load(&path, 10, 2).unwrap();
+    assert_eq!(loaded, learned);
+    let err = Learned::load(&path, 84, 8).err().unwrap().to_string();
+    assert!(
+        err.contains("mphrl-primitives") && err.contains("needs"),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(&path);
+
+    // Fresh experience from each direction's corridors (an untrained explorer): the
+    // primitive of that direction has the highest mean likelihood.
+    let mut explorer_config = config.agent.clone();
+    explorer_config.ppo.steps_per_actor = 128;
+    for (k, d) in dirs.iter().enumerate() {
+        let mut envs = corridor_envs(d, 8, 7);
+        let mut explorer = mphrl::mphrl::Agent::new(explorer_config.clone(), 10, 2, 9).unwrap();
+        let (r, _) = explorer.collect(&mut envs);
+        let labels = DMatrix::zeros(4, r.len());
+        let t = Transitions {
+            obs: &r.obs,
+            actions: &r.actions,
+            next_obs: &r.next_obs,
+            labels: &labels,
+        };
+        let mut ll = DMatrix::zeros(0, 0);
+        loaded.log_likelihoods(&t, &[1.0; 10], &mut ChaCha8Rng::seed_from_u64(0), &mut ll);
+        let mean: Vec<f32> = (0..4).map(|j| ll.row(j).mean()).collect();
+        let best = (0..4).max_by(|&a, &b| mean[a].total_cmp(&mean[b])).unwrap();
+        assert_eq!(best, k, "direction {d}: mean log-likelihoods {mean:?}");
+    }
+}

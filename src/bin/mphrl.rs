@@ -77,6 +77,21 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Learns the four corridor model primitives (E, N, W, S) on the corridor environments
+    /// of mazes/corridors/ and writes them to a file (for `primitives.kind = "learned"`).
+    LearnPrimitives {
+        /// `point` (the point mass) or `ant`.
+        #[arg(long, default_value = "point")]
+        world: String,
+        /// Output file (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// Environment steps per primitive.
+        #[arg(long, default_value_t = 1_000_000)]
+        steps: u64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Lists the presets, one line each.
     Presets,
     /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
@@ -229,6 +244,12 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             quiet,
         } => train(&what, seed, out, resume, max_steps, threads, quiet),
+        Command::LearnPrimitives {
+            world,
+            out,
+            steps,
+            seed,
+        } => learn_primitives(&world, &out, steps, seed),
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
                 println!("{:<22} {}", p.name, p.description);
@@ -245,6 +266,61 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `mphrl learn-primitives`.
+fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()> {
+    use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig, VecEnv};
+    use mphrl::mphrl::model_primitive::{learn_primitive, LearnPrimitivesConfig, Learned};
+    use mphrl::mphrl::PpoConfig;
+    let mut config = LearnPrimitivesConfig {
+        steps,
+        ..LearnPrimitivesConfig::default()
+    };
+    let point = match world {
+        "point" => true,
+        "ant" => false,
+        other => bail!("--world {other}: expected `point` or `ant`"),
+    };
+    if point {
+        config.agent.ppo = PpoConfig {
+            steps_per_actor: 256,
+            minibatch_per_actor: 64,
+            ..PpoConfig::default()
+        };
+    }
+    let mut nets = Vec::new();
+    for dir in ["e", "n", "w", "s"] {
+        let mazes: Vec<Maze> = (1..=3)
+            .map(|i| Maze::from_file(format!("mazes/corridors/{dir}-{i}.toml")))
+            .collect::<Result<_, _>>()?;
+        let envs: Vec<Box<dyn Env>> = (0..config.agent.ppo.actors)
+            .map(|i| -> Box<dyn Env> {
+                let m = mazes[i % mazes.len()].clone();
+                if point {
+                    Box::new(PointMaze::new(m, PointMazeConfig::default()))
+                } else {
+                    Box::new(AntMaze::new(m, AntMazeConfig::default()))
+                }
+            })
+            .collect();
+        let mut v = VecEnv::new(envs, seed);
+        let (net, loss) = learn_primitive(&mut v, &config, seed, |steps, loss, stats| {
+            tracing::info!(
+                "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
+                dir.to_uppercase(),
+                stats.success_rate
+            );
+        })?;
+        println!(
+            "primitive {}: mean squared prediction error {loss:.4}",
+            dir.to_uppercase()
+        );
+        nets.push(net);
+    }
+    Learned { nets }.save(out)?;
+    println!("wrote {}", out.display());
+    Ok(())
 }
 
 /// `mphrl train`.

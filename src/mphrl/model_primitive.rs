@@ -7,8 +7,10 @@
 //!   primitive's noise inside or outside its region (0 and 0.5 by default; a soft label w
 //!   gives σ = w·σ_in + (1 − w)·σ_out), and std the per-dimension empirical std of the next
 //!   states seen in the run; T̂_k(s') = N(s'; μ_k, diag std²).
-//! - [`Learned`]: an MLP per primitive predicting s' from (s, a), trained by squared error
-//!   on the corridor environments, with the same diagonal Gaussian likelihood.
+//! - [`Learned`]: an MLP per primitive predicting s' from (s, a) as s + f_k(s, a) (the
+//!   network learns the change, which is small and smooth where s' itself is not), trained
+//!   by squared error on the corridor environments, with the same diagonal Gaussian
+//!   likelihood.
 
 use std::path::Path;
 
@@ -111,10 +113,11 @@ impl ModelPrimitives for HandDesigned {
     }
 }
 
-/// Learned primitives: one MLP per primitive predicting s' from the raw (s, a).
+/// Learned primitives: one MLP per primitive predicting s' − s from the raw (s, a).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Learned {
-    /// Prediction networks f_k: (obs_dim + act_dim) → obs_dim, one per primitive.
+    /// Prediction networks f_k: (obs_dim + act_dim) → obs_dim, one per primitive; the
+    /// prediction of s' is s + f_k(s, a).
     pub nets: Vec<Mlp>,
 }
 
@@ -229,14 +232,118 @@ impl ModelPrimitives for Learned {
         let mut cache = MlpCache::default();
         for (k, net) in self.nets.iter().enumerate() {
             net.forward(&input, &mut cache);
-            let pred = cache.output();
+            let delta = cache.output();
             for i in 0..n {
-                out[(k, i)] = diag_gaussian_log_density(
-                    t.next_obs.column(i).iter().copied(),
-                    pred.column(i).iter().copied(),
-                    next_std,
-                );
+                let (s_i, d_i) = (t.obs.column(i), delta.column(i));
+                let pred = s_i.iter().zip(d_i.iter()).map(|(s, d)| s + d);
+                out[(k, i)] =
+                    diag_gaussian_log_density(t.next_obs.column(i).iter().copied(), pred, next_std);
             }
         }
     }
+}
+
+/// How learned primitives are trained (`mphrl learn-primitives`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnPrimitivesConfig {
+    /// Environment steps per primitive (the authors: 3e7 on the ant).
+    pub steps: u64,
+    /// The PPO agent that explores each corridor environment (one subpolicy).
+    pub agent: super::AgentConfig,
+    /// Passes over each iteration's batch for the prediction network.
+    pub epochs: usize,
+    /// Minibatch size of the prediction network's updates.
+    pub minibatch: usize,
+    /// Base learning rate of the prediction network (annealed like PPO's).
+    pub lr: f32,
+}
+
+impl Default for LearnPrimitivesConfig {
+    fn default() -> Self {
+        Self {
+            steps: 1_000_000,
+            agent: super::AgentConfig {
+                method: super::Method::Ppo,
+                ..super::AgentConfig::default()
+            },
+            epochs: 10,
+            minibatch: 4096,
+            lr: 3e-4,
+        }
+    }
+}
+
+/// Mean squared prediction error per sample, Σ_dims (f(s, a) − (s' − s))², of `net` on a batch;
+/// adds its gradient into `grad`.
+fn prediction_step(
+    net: &Mlp,
+    input: &DMatrix<f32>,
+    target: &DMatrix<f32>,
+    cache: &mut MlpCache,
+    grad: &mut [f32],
+) -> f32 {
+    net.forward(input, cache);
+    let n = input.ncols() as f32;
+    let diff = cache.output() - target;
+    let loss = diff.norm_squared() / n;
+    let d_out = diff * (2.0 / n);
+    net.backward(cache, &d_out, grad, None);
+    loss
+}
+
+/// Trains one primitive: a PPO agent explores `envs` (the three corridor environments of
+/// one direction, spread over the actors) while an MLP learns to predict s' from (s, a)
+/// by squared error on the same batches (the change s' − s). Returns the network and its
+/// last mean squared error per sample.
+pub fn learn_primitive<E: crate::env::Env>(
+    envs: &mut crate::env::VecEnv<E>,
+    config: &LearnPrimitivesConfig,
+    seed: u64,
+    mut progress: impl FnMut(u64, f32, &super::IterationStats),
+) -> Result<(Mlp, f32), NnError> {
+    use rand::SeedableRng;
+    let (d, a) = (envs.observation_dim(), envs.action_dim());
+    let mut agent = super::Agent::new(config.agent.clone(), d, a, seed).map_err(|e| match e {
+        super::agent::AgentError::Nn(e) => e,
+        other => unreachable!("a PPO agent loads no file: {other}"),
+    })?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED);
+    let mut net = Learned::new_net(d, a, &mut rng)?;
+    let mut adam = crate::nn::Adam::new(net.num_params(), crate::nn::AdamConfig::default())?;
+    let (mut cache, mut grad) = (MlpCache::default(), vec![0.0; net.num_params()]);
+    let (mut steps, mut loss) = (0u64, f32::NAN);
+    while steps < config.steps {
+        let (rollout, episodes) = agent.collect(envs);
+        let progress_now = super::TaskProgress {
+            source_task: true,
+            timesteps: steps,
+            budget: config.steps,
+        };
+        let stats = agent.update(&rollout, &episodes, progress_now);
+        let lr = config.lr
+            * (1.0 - steps as f32 / config.steps as f32).max(config.agent.ppo.anneal_floor);
+        let input = Learned::inputs(&rollout.obs, &rollout.actions);
+        let change = &rollout.next_obs - &rollout.obs;
+        let m = input.ncols();
+        let mb = config.minibatch.clamp(1, m);
+        let mut order: Vec<usize> = (0..m).collect();
+        let (mut xb, mut yb) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+        let (mut total, mut count) = (0.0, 0);
+        for _ in 0..config.epochs {
+            rand::seq::SliceRandom::shuffle(order.as_mut_slice(), &mut rng);
+            for idx in order.chunks_exact(mb) {
+                super::ppo::gather_columns(&input, idx, &mut xb);
+                super::ppo::gather_columns(&change, idx, &mut yb);
+                grad.fill(0.0);
+                total += prediction_step(&net, &xb, &yb, &mut cache, &mut grad);
+                count += 1;
+                adam.step(net.params_mut(), &grad, lr);
+            }
+        }
+        loss = total / count.max(1) as f32;
+        steps += rollout.len() as u64;
+        progress(steps, loss, &stats);
+    }
+    Ok((net, loss))
 }
