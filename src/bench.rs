@@ -167,3 +167,114 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     }
     out
 }
+
+/// Learning throughput: the full training iteration (collection + update) of MPHRL and
+/// PPO on the ant maze and the point maze on every core, one act of the mixture policy,
+/// and one PPO minibatch update.
+pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
+    use crate::mphrl::{Agent, AgentConfig, Method, PpoConfig, TaskProgress};
+    use crate::nn::MlpWorkspace;
+    let maze = bench_maze();
+    let agent_config = |method: Method, steps: usize| AgentConfig {
+        method,
+        policy_hidden: if method == Method::Ppo {
+            vec![64, 64]
+        } else {
+            vec![16, 16]
+        },
+        ppo: PpoConfig {
+            steps_per_actor: steps,
+            ..PpoConfig::default()
+        },
+        ..AgentConfig::default()
+    };
+    let mut out = Vec::new();
+    let progress = TaskProgress {
+        source_task: false,
+        timesteps: 0,
+        budget: 30_000_000,
+    };
+    for (world, steps) in [("ant maze", 256), ("point maze", 2048)] {
+        for method in [Method::Mphrl, Method::Ppo] {
+            let config = agent_config(method, steps);
+            let envs: Vec<Box<dyn Env>> = (0..config.ppo.actors)
+                .map(|_| -> Box<dyn Env> {
+                    if world == "ant maze" {
+                        Box::new(AntMaze::new(maze.clone(), AntMazeConfig::default()))
+                    } else {
+                        Box::new(PointMaze::new(maze.clone(), PointMazeConfig::default()))
+                    }
+                })
+                .collect();
+            let mut v = VecEnv::new(envs, 0);
+            let mut agent =
+                Agent::new(config, v.observation_dim(), v.action_dim(), 0).expect("valid settings");
+            out.push(BenchResult {
+                name: format!(
+                    "{method:?} iteration (collect + update), {world}, 16 x {steps}, all cores"
+                ),
+                rate: measure(window, || {
+                    let (r, e) = agent.collect(&mut v);
+                    agent.update(&r, &e, progress);
+                    r.len()
+                }),
+                unit: "timesteps/s",
+                reference: (world == "ant maze")
+                    .then_some((850.0, "Stable-Baselines3 PPO on MuJoCo Ant")),
+            });
+        }
+    }
+    // The update alone on a stored ant-maze batch of 16 x 2048 samples: PPO's 10 epochs of
+    // 8 minibatches of 4096, the posterior and the gating controller's 10 epochs.
+    {
+        let config = agent_config(Method::Mphrl, 2048);
+        let envs: Vec<AntMaze> = (0..16)
+            .map(|_| AntMaze::new(maze.clone(), AntMazeConfig::default()))
+            .collect();
+        let mut v = VecEnv::new(envs, 0);
+        let mut agent =
+            Agent::new(config, v.observation_dim(), v.action_dim(), 0).expect("valid settings");
+        let (r, e) = agent.collect(&mut v);
+        let samples = agent.config.ppo.epochs * r.len();
+        out.push(BenchResult {
+            name: "MPHRL update (PPO 10 x 8 minibatches of 4096, gating)".into(),
+            rate: measure(window, || {
+                agent.update(&r, &e, progress);
+                samples
+            }),
+            unit: "samples/s",
+            reference: Some((26_880.0, "Stable-Baselines3 minibatch updates, 420/s x 64")),
+        });
+    }
+    // Acting, on the ant maze's observation (84 values).
+    let env = AntMaze::new(maze, AntMazeConfig::default());
+    let (d, a) = (env.observation_dim(), env.action_dim());
+    let agent = Agent::new(agent_config(Method::Mphrl, 256), d, a, 0).expect("valid settings");
+    let gating = agent
+        .gating
+        .as_ref()
+        .expect("MPHRL has a gating controller");
+    let (mut ws, mut gws) = (
+        MlpWorkspace::new(&agent.policy.subpolicies[0]),
+        MlpWorkspace::new(&gating.net),
+    );
+    let (mut logits, mut probs, mut mean, mut act) =
+        (vec![0.0; 4], vec![0.0; 4], vec![0.0; a], vec![0.0; a]);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let obs: Vec<f32> = (0..d).map(|i| (i as f32 * 0.37).sin()).collect();
+    out.push(BenchResult {
+        name: "act: gating (2x64) + subpolicy (2x16) + sample".into(),
+        rate: measure(window, || {
+            for _ in 0..100 {
+                gating.probs(&obs, &mut gws, &mut logits, &mut probs);
+                agent
+                    .policy
+                    .act(&obs, &probs, &mut ws, &mut mean, &mut rng, &mut act);
+            }
+            100
+        }),
+        unit: "acts/s",
+        reference: None,
+    });
+    out
+}

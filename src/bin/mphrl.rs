@@ -260,7 +260,12 @@ fn run(cli: Cli) -> Result<()> {
             println!(
                 "environment throughput (one figure per line; reference from research/anchors.md)"
             );
-            for r in mphrl::bench::env_benchmarks(Duration::from_secs_f64(seconds)) {
+            let window = Duration::from_secs_f64(seconds);
+            for r in mphrl::bench::env_benchmarks(window) {
+                println!("{r}");
+            }
+            println!("learning throughput");
+            for r in mphrl::bench::learning_benchmarks(window) {
                 println!("{r}");
             }
             Ok(())
