@@ -25,8 +25,8 @@ impl Preset {
     }
 }
 
-/// The preset `mphrl train` runs when given none: MPHRL on the point-mass L-Maze, which
-/// learns within minutes on 2 cores.
+/// The preset `mphrl train` runs when given none: MPHRL through the point-mass 10-Maze,
+/// which shows the lifelong loop (decomposition, then transfer) within minutes on 2 cores.
 pub const DEFAULT_PRESET: &str = "quickstart";
 
 #[derive(Clone, Copy)]
@@ -125,17 +125,7 @@ pub fn presets() -> Vec<Preset> {
     use Method::{Mphrl, Ppo};
     use World::{Ant, Point};
     vec![
-        Preset {
-            name: "quickstart",
-            description: "MPHRL (2 primitives) on the point-mass L-Maze, 1M steps: learns in minutes on 2 cores",
-            build: || TrainConfig {
-                lifelong: LifelongConfig {
-                    task_budget: 1_000_000,
-                    ..LifelongConfig::default()
-                },
-                ..run("quickstart", Point, maze_files(&["l-maze.toml"]), Mphrl, HorizontalVertical)
-            },
-        },
+        preset!("quickstart", "MPHRL (4 primitives) through the point-mass 10-Maze: the lifelong loop in minutes on 2 cores", Point, ten_maze(), Mphrl, Corridor),
         preset!("point-l-maze-mphrl", "single task: MPHRL, 2 primitives (H-V), point-mass L-Maze", Point, maze_files(&["l-maze.toml"]), Mphrl, HorizontalVertical),
         preset!("point-l-maze-ppo", "single task: PPO baseline, point-mass L-Maze", Point, maze_files(&["l-maze.toml"]), Ppo, Corridor),
         preset!("point-d-maze-mphrl", "single task: MPHRL, 4 primitives (corridors), point-mass D-Maze", Point, maze_files(&["d-maze.toml"]), Mphrl, Corridor),
