@@ -138,3 +138,99 @@ fn replay_writes_one_state_row_per_action_row() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("expected 8 actions"));
 }
+
+#[test]
+fn train_writes_a_run_directory_and_resumes_it() {
+    let dir = scratch("run");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let out = mphrl(&[
+        "train",
+        "point-l-maze-mphrl",
+        "--out",
+        d,
+        "--max-steps",
+        "8192",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("--resume") && stdout.contains(d),
+        "{stdout}"
+    );
+    for f in ["config.toml", "metrics.csv", "tasks.csv", "checkpoint.bin"] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    // Starting again over an existing run is refused; --resume continues it.
+    let again = mphrl(&[
+        "train",
+        "point-l-maze-mphrl",
+        "--out",
+        d,
+        "--max-steps",
+        "8192",
+        "--quiet",
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("holds a run already"));
+    let out = mphrl(&[
+        "train",
+        "point-l-maze-mphrl",
+        "--out",
+        d,
+        "--max-steps",
+        "16384",
+        "--quiet",
+        "--resume",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = std::fs::read_to_string(dir.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 4, "header and 4 iterations of 4096 steps");
+    // The resolved configuration reruns as a file; an unknown key is named.
+    let cfg = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    let bad = scratch("bad-config.toml");
+    std::fs::write(&bad, cfg.replace("[lifelong]", "[lifelong]\nbudget = 5")).unwrap();
+    let out = mphrl(&[
+        "train",
+        bad.to_str().unwrap(),
+        "--out",
+        scratch("never").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad-config.toml") && err.contains("budget"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn presets_lists_every_preset_with_a_line() {
+    let out = mphrl(&["presets"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for name in [
+        "quickstart",
+        "point-10-maze-mphrl",
+        "ant-10-maze-ppo",
+        "ant-l-maze-mphrl",
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(name)),
+            "{name} missing from {text}"
+        );
+    }
+}

@@ -193,3 +193,34 @@ fn ant_maze_reset_is_a_function_of_the_seed() {
     env.reset(43, &mut b);
     assert_ne!(a, b);
 }
+
+#[test]
+fn saved_environment_states_continue_bit_identically() {
+    fn check<E: Env>(mut env: E) {
+        let mut obs = vec![0.0; env.observation_dim()];
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut act = vec![0.0; env.action_dim()];
+        env.reset(5, &mut obs);
+        for _ in 0..20 {
+            act.iter_mut()
+                .for_each(|a| *a = rng.random_range(-1.0..1.0));
+            env.step(&act, &mut obs);
+        }
+        let saved = env.save_state();
+        let later: Vec<Vec<f32>> = (0..10)
+            .map(|_| {
+                env.step(&act, &mut obs);
+                obs.clone()
+            })
+            .collect();
+        env.reset(99, &mut obs);
+        env.load_state(&saved).unwrap();
+        for o in &later {
+            env.step(&act, &mut obs);
+            assert_eq!(&obs, o);
+        }
+        assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+    }
+    check(PointMaze::new(l_maze(), PointMazeConfig::default()));
+    check(AntMaze::new(l_maze(), AntMazeConfig::default()));
+}
