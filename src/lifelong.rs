@@ -387,7 +387,13 @@ impl Run {
                 self.state.window.clear();
                 self.state.task_prepared = false;
                 self.write_tasks()?;
-                observer.task_end(&info_of(&self.config, &self.mazes), &task);
+                observer.task_end(
+                    &RunInfo {
+                        config: &self.config,
+                        mazes: &self.mazes,
+                    },
+                    &task,
+                );
                 self.envs = None;
             } else {
                 self.envs = Some(envs);
@@ -491,10 +497,6 @@ impl Run {
         }
         write_atomic(&path, text.as_bytes()).map_err(|e| file_error(&path, e))
     }
-}
-
-fn info_of<'a>(config: &'a TrainConfig, mazes: &'a [Maze]) -> RunInfo<'a> {
-    RunInfo { config, mazes }
 }
 
 /// Column names of `metrics.csv`.

@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 
 use super::ant::AntBody;
 use super::{
-    layout, maze_labels, Env, EnvStateError, Failure, Info, LabelScheme, Labels, ObsRange, Step,
+    goal_direction, layout, maze_labels, Env, EnvStateError, Failure, Info, LabelScheme, Labels,
+    ObsRange, Step,
 };
 use crate::maze::Maze;
 use crate::sim::{Lidar, LidarConfig, SimConfig};
@@ -140,16 +141,14 @@ impl AntMaze {
         let q = s.rotation;
         let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
         self.lidar.scan(self.ant.world(), xy, yaw, &mut obs[..r]);
-        let g = self.maze.goal();
-        let (dx, dy) = (g[0] - xy[0], g[1] - xy[1]);
-        let n = (dx * dx + dy * dy).sqrt().max(1e-6);
+        let [gx, gy] = goal_direction(&self.maze, xy);
         let w_local = q.inverse() * s.angvel;
         let mut o = r;
         let mut put = |vals: &[f32]| {
             obs[o..o + vals.len()].copy_from_slice(vals);
             o += vals.len();
         };
-        put(&[dx / n, dy / n, s.position.z, q.w, q.x, q.y, q.z]);
+        put(&[gx, gy, s.position.z, q.w, q.x, q.y, q.z]);
         put(&s.q);
         put(&[
             s.linvel.x, s.linvel.y, s.linvel.z, w_local.x, w_local.y, w_local.z,

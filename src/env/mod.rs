@@ -167,6 +167,15 @@ pub(crate) fn maze_labels(maze: &crate::maze::Maze, p: [f32; 2], v: [f32; 2]) ->
     labels
 }
 
+/// Unit vector from `xy` to the maze's goal (world frame; the authors' absolute values
+/// drop the sign, which makes W and E, N and S indistinguishable, so it is kept).
+pub(crate) fn goal_direction(maze: &crate::maze::Maze, xy: [f32; 2]) -> [f32; 2] {
+    let g = maze.goal();
+    let (dx, dy) = (g[0] - xy[0], g[1] - xy[1]);
+    let n = (dx * dx + dy * dy).sqrt().max(1e-6);
+    [dx / n, dy / n]
+}
+
 /// Up to this many reward terms are reported separately.
 pub const MAX_REWARD_TERMS: usize = 4;
 

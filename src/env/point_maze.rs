@@ -27,7 +27,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{layout, maze_labels, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange, Step};
+use super::{
+    goal_direction, layout, maze_labels, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange,
+    Step,
+};
 use crate::maze::{Maze, WallBox};
 use crate::sim::{Lidar, LidarConfig, SimConfig, World};
 
@@ -135,13 +138,11 @@ impl PointMaze {
     fn observe(&self, obs: &mut [f32]) {
         let r = self.lidar.len();
         self.lidar.scan(&self.world, self.pos, 0.0, &mut obs[..r]);
-        let g = self.maze.goal();
-        let (dx, dy) = (g[0] - self.pos[0], g[1] - self.pos[1]);
-        let n = (dx * dx + dy * dy).sqrt().max(1e-6);
+        let [gx, gy] = goal_direction(&self.maze, self.pos);
         let s = self.maze.start();
         obs[r..r + 6].copy_from_slice(&[
-            dx / n,
-            dy / n,
+            gx,
+            gy,
             self.pos[0] - s[0],
             self.pos[1] - s[1],
             self.vel[0],
