@@ -3,32 +3,29 @@
 //! `cargo bench --bench nn`; prints one line per case.
 
 use std::hint::black_box;
-use std::time::Instant;
+use std::time::Duration;
 
+use mphrl::bench::measure;
 use mphrl::nn::{tanh, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Median over `runs` timed runs (after one warm-up run) of the time per
-/// call of `f`, with `iters` calls per run; printed as `name: value unit`.
+/// Time per call of `f`, by `mphrl::bench::measure` (median of three 0.3 s windows after
+/// a warm-up), calling it `iters` times per timed item so the clock is read rarely;
+/// printed as `name: value unit`.
 fn bench(name: &str, iters: usize, mut f: impl FnMut()) {
-    const RUNS: usize = 7;
-    let mut per_call = [0.0f64; RUNS + 1];
-    for t in &mut per_call {
-        let start = Instant::now();
+    let rate = measure(Duration::from_millis(300), || {
         for _ in 0..iters {
             f();
         }
-        *t = start.elapsed().as_secs_f64() / iters as f64;
-    }
-    let runs = &mut per_call[1..];
-    runs.sort_by(f64::total_cmp);
-    let median = runs[RUNS / 2];
-    if median < 1e-6 {
-        println!("{name}: {:.1} ns", median * 1e9);
+        iters
+    });
+    let per_call = 1.0 / rate;
+    if per_call < 1e-6 {
+        println!("{name}: {:.1} ns", per_call * 1e9);
     } else {
-        println!("{name}: {:.1} µs", median * 1e6);
+        println!("{name}: {:.1} µs", per_call * 1e6);
     }
 }
 
@@ -55,7 +52,7 @@ fn main() {
         let mut grad = vec![0.0f32; mlp.num_params()];
         bench(
             &format!("forward+backward {obs}-{hidden}-{hidden}-{act}, batch {batch}"),
-            20,
+            1,
             || {
                 mlp.forward(black_box(&xb), &mut cache);
                 mlp.backward(&mut cache, &d_out, &mut grad, None);

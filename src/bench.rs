@@ -91,8 +91,22 @@ pub fn fast_sim() -> SimConfig {
     }
 }
 
-/// Environment throughput: the ant maze (faithful and fast settings), the point maze,
-/// one lidar scan, and the VecEnv on 1 and 2 threads.
+/// The faithful timing with Rapier's default contacts (30 Hz, damping ratio 10, no skin)
+/// instead of ours: the difference in speed is what our non-bouncing contacts cost.
+/// (Rapier stiffens contacts with fixed bodies to 60 Hz by default; [`SimConfig`] gives
+/// every contact one softness, as MuJoCo does.)
+pub fn rapier_contacts() -> SimConfig {
+    SimConfig {
+        contact_frequency: 30.0,
+        contact_damping_ratio: 10.0,
+        contact_skin: 0.0,
+        ..SimConfig::default()
+    }
+}
+
+/// Environment throughput: the ant maze (faithful setting with our contacts and with
+/// Rapier's, fast setting), the point maze, one lidar scan, and the VecEnv on 1 and 2
+/// threads.
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
     let ant = |sim: SimConfig| {
@@ -108,6 +122,12 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         BenchResult {
             name: "ant maze, faithful (dt 0.01 x 5), 1 core".into(),
             rate: random_steps(ant(SimConfig::default()), window),
+            unit: "env steps/s",
+            reference: Some((2370.0, "Gymnasium-Robotics AntMaze_UMaze-v5")),
+        },
+        BenchResult {
+            name: "ant maze, faithful, Rapier's default contacts".into(),
+            rate: random_steps(ant(rapier_contacts()), window),
             unit: "env steps/s",
             reference: Some((2370.0, "Gymnasium-Robotics AntMaze_UMaze-v5")),
         },

@@ -5,10 +5,12 @@
 pub mod ant;
 pub mod ant_maze;
 pub mod point_maze;
+pub mod trot;
 pub mod vec_env;
 
 pub use ant_maze::{AntMaze, AntMazeConfig};
 pub use point_maze::{PointMaze, PointMazeConfig};
+pub use trot::Trot;
 pub use vec_env::{ActorStep, EpisodeSummary, VecEnv};
 
 use serde::{Deserialize, Serialize};

@@ -86,18 +86,38 @@ impl Lidar {
         self.directions.is_empty()
     }
 
+    /// The query filter the lidar casts with: colliders in [`WALL_GROUP`] only.
+    pub fn wall_filter() -> QueryFilter<'static> {
+        QueryFilter::new().groups(InteractionGroups::new(
+            Group::ALL,
+            WALL_GROUP,
+            InteractionTestMode::And,
+        ))
+    }
+
     /// Casts every ray from `origin_xy` [m, world] with the scanner's yaw `yaw` [rad]
     /// (ignored in the world frame) and writes the distance to the nearest wall [m] (or
     /// `max_range`) into `out[k]`. `out` has [`Lidar::len`] entries. A ray starting inside
     /// a wall reads 0.
     pub fn scan(&self, world: &World, origin_xy: [f32; 2], yaw: f32, out: &mut [f32]) {
+        let query = world
+            .physics
+            .query_pipeline_with_filter(Self::wall_filter());
+        self.scan_query(&query, origin_xy, yaw, out);
+    }
+
+    /// [`Lidar::scan`] in any Rapier world: `query` is that world's query pipeline (for a
+    /// `PhysicsWorld`, `physics.query_pipeline_with_filter(Lidar::wall_filter())`), and
+    /// the rays see whatever its filter lets through. Queries see colliders as of the
+    /// world's last step or collision detection.
+    pub fn scan_query(
+        &self,
+        query: &QueryPipeline<'_>,
+        origin_xy: [f32; 2],
+        yaw: f32,
+        out: &mut [f32],
+    ) {
         debug_assert_eq!(out.len(), self.directions.len());
-        let filter = QueryFilter::new().groups(InteractionGroups::new(
-            Group::ALL,
-            WALL_GROUP,
-            InteractionTestMode::And,
-        ));
-        let query = world.physics.query_pipeline_with_filter(filter);
         let (s, c) = match self.config.frame {
             RayFrame::World => (0.0, 1.0),
             RayFrame::Yaw => yaw.sin_cos(),

@@ -10,7 +10,7 @@ pub mod world;
 
 pub use contact::{BodyContactForces, ContactForces};
 pub use lidar::{Lidar, LidarConfig, RayFrame};
-pub use world::{SimConfig, World, WorldSnapshot};
+pub use world::{insert_walls, SimConfig, World, WorldSnapshot};
 
 use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode};
 

@@ -48,6 +48,34 @@ impl SimConfig {
     }
 }
 
+/// Inserts maze walls into any Rapier sets, as axis-aligned cuboids on one new fixed body:
+/// in [`WALL_GROUP`] (the group the lidar sees), colliding with robots only, with
+/// `friction` combined by maximum (MuJoCo's rule), restitution 0 and `contact_skin` [m].
+/// Returns the wall colliders in `walls` order.
+pub fn insert_walls(
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    walls: &[WallBox],
+    friction: f32,
+    contact_skin: f32,
+) -> Vec<ColliderHandle> {
+    let body = bodies.insert(RigidBodyBuilder::fixed());
+    walls
+        .iter()
+        .map(|w| {
+            let [hx, hy, hz] = w.half_extents;
+            let collider = ColliderBuilder::cuboid(hx, hy, hz)
+                .translation(Vector::from(w.center))
+                .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Max)
+                .restitution(0.0)
+                .contact_skin(contact_skin)
+                .collision_groups(scenery_groups(WALL_GROUP));
+            colliders.insert_with_parent(collider, body, bodies)
+        })
+        .collect()
+}
+
 /// The Rapier state that a snapshot restores (everything but the stateless pipelines).
 #[derive(Clone)]
 pub struct WorldSnapshot {
@@ -107,24 +135,16 @@ impl World {
         self.physics.insert_collider(collider, Some(body))
     }
 
-    /// Adds maze walls as axis-aligned cuboids on one fixed body, in [`WALL_GROUP`]
-    /// (the group the lidar sees).
+    /// Adds maze walls (see [`insert_walls`]) with this world's contact skin.
     pub fn add_walls(&mut self, walls: &[WallBox], friction: f32) -> Vec<ColliderHandle> {
-        let body = self.physics.insert_body(RigidBodyBuilder::fixed());
-        walls
-            .iter()
-            .map(|w| {
-                let [hx, hy, hz] = w.half_extents;
-                let collider = ColliderBuilder::cuboid(hx, hy, hz)
-                    .translation(Vector::from(w.center))
-                    .friction(friction)
-                    .friction_combine_rule(CoefficientCombineRule::Max)
-                    .restitution(0.0)
-                    .contact_skin(self.config.contact_skin)
-                    .collision_groups(scenery_groups(WALL_GROUP));
-                self.physics.insert_collider(collider, Some(body))
-            })
-            .collect()
+        let p = &mut self.physics;
+        insert_walls(
+            &mut p.bodies,
+            &mut p.colliders,
+            walls,
+            friction,
+            self.config.contact_skin,
+        )
     }
 
     /// One physics step of `dt`: `apply` adds user forces and torques, the world steps,
