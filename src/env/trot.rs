@@ -26,9 +26,9 @@ const ANKLE_DOWN: [f32; 4] = [1.0, -1.0, -1.0, 1.0];
 ///
 /// The default was found by a grid search over frequency, ankle phase and amplitudes for
 /// the gait that walks furthest in the worst of 6 reset seeds at both the faithful and the
-/// fast physics setting: about 6.5 m along +x in 10 s from the noise-free start, never
-/// less than 5.8 m (faithful) and 3.5 m (fast) over 20 resets with Gymnasium's reset
-/// noise, and never a fall.
+/// fast physics setting: about 6.5 m along +x in 10 s from the noise-free start, and at
+/// least 5.5 m (faithful) and 3.5 m (fast) from each of 20 starts with Gymnasium's reset
+/// noise, never falling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trot {
     /// Stride frequency [Hz].
