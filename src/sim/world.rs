@@ -49,7 +49,8 @@ impl SimConfig {
 }
 
 /// Inserts maze walls into any Rapier sets, as axis-aligned cuboids on one new fixed body:
-/// in [`WALL_GROUP`] (the group the lidar sees), colliding with robots only, with
+/// in [`WALL_GROUP`] (the group the lidar sees), colliding only with colliders that are
+/// members of [`super::ROBOT_GROUP`] (as robots here are, and Rapier's default groups), with
 /// `friction` combined by maximum (MuJoCo's rule), restitution 0 and `contact_skin` [m].
 /// Returns the wall colliders in `walls` order.
 pub fn insert_walls(
