@@ -400,7 +400,7 @@ mod progress {
     use mphrl::experiment::TrainConfig;
     use mphrl::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
 
-    /// A progress bar (or log lines with --quiet / without a terminal).
+    /// A progress bar on a terminal, log lines otherwise or with --quiet.
     pub struct Progress {
         bar: Option<ProgressBar>,
         budget: u64,
@@ -432,6 +432,8 @@ mod progress {
                 b.set_position(done_budget + state.task_timesteps);
                 b
             });
+            // Without a terminal the bar is hidden: log lines instead.
+            let bar = bar.filter(|b| !b.is_hidden());
             Self {
                 bar,
                 budget,
