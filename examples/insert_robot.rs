@@ -42,11 +42,8 @@ fn main() -> Result<(), mphrl::robot::RobotError> {
 
     // Every joint starts at coordinate 0, but 0 is outside the ankles' limits: start each
     // joint at its nearest limit instead (a limit violation would snap the legs).
-    let q0: Vec<f32> = ant
-        .joints
-        .iter()
-        .map(|j| j.limits.map_or(0.0, |[lo, hi]| 0.0f32.clamp(lo, hi)))
-        .collect();
+    let mut q0 = vec![0.0; ant.joints.len()];
+    ant.clamp_to_limits(&mut q0);
     ant.set_state(
         &mut bodies,
         &mut multibody_joints,

@@ -68,11 +68,7 @@ impl AntBody {
         )
         .expect("the shipped ant inserts");
         let mut q = [0.0; 8];
-        for (qi, j) in q.iter_mut().zip(&robot.joints) {
-            if let Some([lo, hi]) = j.limits {
-                *qi = 0.0f32.clamp(lo, hi);
-            }
-        }
+        robot.clamp_to_limits(&mut q);
         let start = AntState {
             position: Vector::new(start_xy[0], start_xy[1], robot::ant::INITIAL_HEIGHT),
             rotation: Rotation::IDENTITY,
@@ -139,12 +135,8 @@ impl AntBody {
         // MuJoCo's qpos order draws w first; the order of draws only has to be fixed.
         let rotation = quat.normalize();
         let mut q = s.q;
-        for (qi, j) in q.iter_mut().zip(&self.robot.joints) {
-            *qi += u();
-            if let Some([lo, hi]) = j.limits {
-                *qi = qi.clamp(lo, hi);
-            }
-        }
+        q.iter_mut().for_each(|qi| *qi += u());
+        self.robot.clamp_to_limits(&mut q);
         let mut n = || noise * rng.sample::<f32, _>(StandardNormal);
         let linvel = s.linvel + Vector::new(n(), n(), n());
         let angvel_local = Vector::new(n(), n(), n());

@@ -361,6 +361,15 @@ impl RobotHandles {
     pub fn body(&self, link: &str) -> Option<&RobotBody> {
         self.bodies.iter().find(|b| b.link == link)
     }
+    /// Clamps joint coordinates `q` (one per joint, [`Self::joints`] order) into their
+    /// limits; unlimited joints are left as they are.
+    pub fn clamp_to_limits(&self, q: &mut [f32]) {
+        for (qi, j) in q.iter_mut().zip(&self.joints) {
+            if let Some([lo, hi]) = j.limits {
+                *qi = qi.clamp(lo, hi);
+            }
+        }
+    }
 
     /// Writes each joint's coordinate [rad or m] into `out` (one entry per
     /// joint, in [`Self::joints`] order). A revolute angle is the right-handed
