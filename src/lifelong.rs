@@ -18,9 +18,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::{ActorState, Env, VecEnv};
 use crate::experiment::config::{ConfigError, TrainConfig};
+use crate::experiment::primitives::{learn_corridor_primitives, LearnError};
 use crate::io::write_atomic;
 use crate::maze::{Maze, MazeError};
-use crate::mphrl::{Agent, IterationStats, Method, MixturePolicy, TaskProgress};
+use crate::mphrl::{
+    Agent, AgentConfig, IterationStats, Method, MixturePolicy, PrimitivesConfig, TaskProgress,
+};
 
 /// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,8 +44,11 @@ pub struct LifelongConfig {
     /// always on for the PPO baseline, as in the paper).
     pub reinit_subpolicies: bool,
     /// Start from the subpolicies saved in this file (`policy-after-task-N.json` of an
-    /// earlier run: the "experience" experiment).
+    /// earlier run).
     pub start_from: Option<PathBuf>,
+    /// Every task after the N-th starts from the subpolicies saved after task N (the
+    /// "experience" experiment: the taskset lists tasks 1..N, then the tasks to relearn).
+    pub relearn_from: Option<usize>,
 }
 
 impl Default for LifelongConfig {
@@ -55,6 +61,7 @@ impl Default for LifelongConfig {
             transfer_gating: false,
             reinit_subpolicies: false,
             start_from: None,
+            relearn_from: None,
         }
     }
 }
@@ -148,6 +155,9 @@ pub enum RunError {
     /// Building the agent.
     #[error(transparent)]
     Agent(#[from] crate::mphrl::agent::AgentError),
+    /// Learning the model primitives the run needs.
+    #[error(transparent)]
+    Primitives(#[from] LearnError),
     /// A file of the run directory.
     #[error("{file}: {message}")]
     File {
@@ -207,7 +217,7 @@ impl Run {
         let mazes = config.env.load_mazes()?;
         let probe = config.env.build(mazes[0].clone());
         let mut agent = Agent::new(
-            config.agent.clone(),
+            learned_primitives_file(&config, dir)?,
             probe.observation_dim(),
             probe.action_dim(),
             config.seed,
@@ -414,6 +424,10 @@ impl Run {
             if lc.reinit_subpolicies || ppo {
                 self.agent.reinit_subpolicies()?;
             }
+            if let Some(n) = lc.relearn_from.filter(|&n| self.state.task >= n) {
+                let file = self.dir.join(format!("policy-after-task-{n}.json"));
+                self.agent.policy = load_policy(&file, &self.agent.policy)?;
+            }
         }
         self.state.task_prepared = true;
         Ok(())
@@ -520,6 +534,38 @@ pub const METRICS_HEADER: [&str; 18] = [
     "lr_mult",
     "steps_per_second",
 ];
+
+/// The agent configuration a run in `dir` builds its agent from: `config.agent`, with
+/// learned primitives that have no file learned first (on the corridor environments, seeded
+/// by the run's seed) into `dir/primitives.json`, which an interrupted start reuses.
+fn learned_primitives_file(config: &TrainConfig, dir: &Path) -> Result<AgentConfig, RunError> {
+    let mut agent = config.agent.clone();
+    if let PrimitivesConfig::Learned {
+        file: file @ None,
+        learn,
+    } = &mut agent.primitives
+    {
+        let path = dir.join("primitives.json");
+        if !path.exists() {
+            let learned = learn_corridor_primitives(
+                &|m| config.env.build(m),
+                learn,
+                config.seed,
+                |d, steps, loss, stats| {
+                    tracing::info!(
+                        "learning primitive {}: {steps}/{} steps, prediction error {loss:.4}, success {:.2}",
+                        d.to_uppercase(),
+                        learn.steps,
+                        stats.success_rate
+                    )
+                },
+            )?;
+            learned.save(&path).map_err(|e| file_error(&path, e))?;
+        }
+        *file = Some(path);
+    }
+    Ok(agent)
+}
 
 /// Loads subpolicies saved by a run (`policy-after-task-N.json`), checking they fit.
 pub fn load_policy(path: &Path, like: &MixturePolicy) -> Result<MixturePolicy, RunError> {

@@ -487,3 +487,90 @@ fn learned_primitives_each_predict_their_own_corridors_best() {
         assert_eq!(best, k, "direction {d}: mean log-likelihoods {mean:?}");
     }
 }
+
+#[test]
+fn relearned_tasks_start_from_the_subpolicies_saved_after_task_n() {
+    // With a zero learning rate the subpolicies change only where the schedule replaces
+    // them: re-initialized for every task, except that tasks after the second are loaded
+    // from policy-after-task-2.json.
+    let dir = scratch("relearn");
+    let d = maze("d-maze.toml");
+    let mut config = point_config(
+        "relearn",
+        vec![d.clone(), d.clone(), d],
+        Method::Mphrl,
+        LabelScheme::Corridor,
+        2048,
+    );
+    config.agent.ppo.lr = 0.0;
+    config.lifelong.reinit_subpolicies = true;
+    config.lifelong.relearn_from = Some(2);
+    train(config.clone(), &dir);
+    let policy = |n: usize| {
+        std::fs::read_to_string(dir.join(format!("policy-after-task-{n}.json"))).unwrap()
+    };
+    assert_ne!(
+        policy(1),
+        policy(2),
+        "task 2 starts from re-initialized subpolicies"
+    );
+    assert_eq!(
+        policy(3),
+        policy(2),
+        "task 3 starts from the subpolicies after task 2"
+    );
+
+    // Without the switch the third task keeps its own re-initialized subpolicies.
+    let dir2 = scratch("no-relearn");
+    config.lifelong.relearn_from = None;
+    train(config.clone(), &dir2);
+    let plain = std::fs::read_to_string(dir2.join("policy-after-task-3.json")).unwrap();
+    assert_ne!(plain, policy(2));
+
+    config.lifelong.relearn_from = Some(3);
+    let err = config.validate("x.toml").unwrap_err().to_string();
+    assert!(
+        err.contains("x.toml") && err.contains("relearn_from"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
+}
+
+#[test]
+fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
+    use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned};
+    use mphrl::mphrl::PrimitivesConfig;
+    let dir = scratch("learn-first");
+    let mut config = point_config(
+        "learn-first",
+        vec![maze("l-maze.toml")],
+        Method::Mphrl,
+        LabelScheme::Corridor,
+        2048,
+    );
+    let mut learn = LearnPrimitivesConfig {
+        steps: 2048,
+        ..LearnPrimitivesConfig::default()
+    };
+    learn.agent.ppo = config.agent.ppo.clone();
+    config.agent.primitives = PrimitivesConfig::Learned {
+        file: None,
+        learn: Box::new(learn),
+    };
+    // An agent alone cannot learn them: a clear error, not a panic.
+    let err = mphrl::mphrl::Agent::new(config.agent.clone(), 10, 2, 0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("without a file"), "{err}");
+
+    let (run, _) = train(config.clone(), &dir);
+    let learned = Learned::load(&dir.join("primitives.json"), 10, 2).unwrap();
+    assert_eq!(learned.nets.len(), 4);
+    assert_eq!(run.agent().learned_primitives.as_ref(), Some(&learned));
+    // The stored configuration is the one given; resuming the finished run works.
+    let resumed = Run::resume(config, &dir).unwrap();
+    assert_eq!(resumed.agent().learned_primitives.as_ref(), Some(&learned));
+    let _ = std::fs::remove_dir_all(&dir);
+}

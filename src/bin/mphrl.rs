@@ -61,7 +61,7 @@ enum Command {
         /// The run's seed (overrides the configuration's).
         #[arg(long)]
         seed: Option<u64>,
-        /// Run directory (default: runs/NAME-seedSEED).
+        /// Run directory (default: runs/NAME/seed-SEED).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Continue the run in the directory from its checkpoint.
@@ -252,7 +252,7 @@ fn run(cli: Cli) -> Result<()> {
         } => learn_primitives(&world, &out, steps, seed),
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
-                println!("{:<22} {}", p.name, p.description);
+                println!("{:<32} {}", p.name, p.description);
             }
             Ok(())
         }
@@ -275,55 +275,42 @@ fn run(cli: Cli) -> Result<()> {
 
 /// `mphrl learn-primitives`.
 fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()> {
-    use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig, VecEnv};
-    use mphrl::mphrl::model_primitive::{learn_primitive, LearnPrimitivesConfig, Learned};
+    use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
+    use mphrl::experiment::primitives::learn_corridor_primitives;
+    use mphrl::mphrl::model_primitive::LearnPrimitivesConfig;
     use mphrl::mphrl::PpoConfig;
     let mut config = LearnPrimitivesConfig {
         steps,
         ..LearnPrimitivesConfig::default()
     };
-    let point = match world {
-        "point" => true,
-        "ant" => false,
+    let build: Box<dyn Fn(Maze) -> Box<dyn Env>> = match world {
+        "point" => {
+            config.agent.ppo = PpoConfig {
+                steps_per_actor: 256,
+                minibatch_per_actor: 64,
+                ..PpoConfig::default()
+            };
+            Box::new(|m| Box::new(PointMaze::new(m, PointMazeConfig::default())))
+        }
+        "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
         other => bail!("--world {other}: expected `point` or `ant`"),
     };
-    if point {
-        config.agent.ppo = PpoConfig {
-            steps_per_actor: 256,
-            minibatch_per_actor: 64,
-            ..PpoConfig::default()
-        };
-    }
-    let mut nets = Vec::new();
-    for dir in ["e", "n", "w", "s"] {
-        let mazes: Vec<Maze> = (1..=3)
-            .map(|i| Maze::from_file(format!("mazes/corridors/{dir}-{i}.toml")))
-            .collect::<Result<_, _>>()?;
-        let envs: Vec<Box<dyn Env>> = (0..config.agent.ppo.actors)
-            .map(|i| -> Box<dyn Env> {
-                let m = mazes[i % mazes.len()].clone();
-                if point {
-                    Box::new(PointMaze::new(m, PointMazeConfig::default()))
-                } else {
-                    Box::new(AntMaze::new(m, AntMazeConfig::default()))
-                }
-            })
-            .collect();
-        let mut v = VecEnv::new(envs, seed);
-        let (net, loss) = learn_primitive(&mut v, &config, seed, |steps, loss, stats| {
-            tracing::info!(
-                "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
-                dir.to_uppercase(),
-                stats.success_rate
-            );
-        })?;
-        println!(
-            "primitive {}: mean squared prediction error {loss:.4}",
-            dir.to_uppercase()
+    let mut last = String::new();
+    let learned = learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
+        tracing::info!(
+            "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
+            dir.to_uppercase(),
+            stats.success_rate
         );
-        nets.push(net);
-    }
-    Learned { nets }.save(out)?;
+        if steps >= config.steps && last != dir {
+            println!(
+                "primitive {}: mean squared prediction error {loss:.4}",
+                dir.to_uppercase()
+            );
+            last = dir.to_string();
+        }
+    })?;
+    learned.save(out)?;
     println!("wrote {}", out.display());
     Ok(())
 }
@@ -352,7 +339,7 @@ fn train(
         config.threads = threads;
     }
     let dir =
-        out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-seed{}", config.name, config.seed)));
+        out.unwrap_or_else(|| PathBuf::from(format!("runs/{}/seed-{}", config.name, config.seed)));
     let mut run = if resume && Run::checkpoint_path(&dir).exists() {
         Run::resume(config.clone(), &dir)?
     } else {

@@ -145,6 +145,14 @@ impl TrainConfig {
                 self.lifelong.success_threshold
             ));
         }
+        if let Some(n) = self.lifelong.relearn_from {
+            if n == 0 || n >= self.env.tasks().len() {
+                return bad(format!(
+                    "lifelong.relearn_from: expected a task number in 1..{} (tasks after it are relearned), found {n}",
+                    self.env.tasks().len()
+                ));
+            }
+        }
         if self.lifelong.success_window == 0 || self.lifelong.task_budget == 0 {
             return bad("lifelong.success_window and lifelong.task_budget must be positive".into());
         }

@@ -2,5 +2,6 @@
 
 pub mod config;
 pub mod presets;
+pub mod primitives;
 
 pub use config::{ConfigError, EnvConfig, TrainConfig};

@@ -1,27 +1,32 @@
-//! Named presets: each paper experiment as a ready configuration, on the ant (the paper's
-//! setting) and on the point mass (the same mazes, much faster). `mphrl presets` lists
-//! them; `mphrl train NAME` runs one.
+//! Named presets: every experiment of the paper as a ready configuration, each on the ant
+//! (the paper's setting) and on the point mass (the same mazes, far faster). `mphrl
+//! presets` lists them; `mphrl train NAME` runs one. A maze preset is named
+//! `WORLD-EXPERIMENT` with WORLD `point` or `ant`, e.g. `point-10-maze-noise-c`.
 
 use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
 use crate::env::{AntMazeConfig, LabelScheme, PointMazeConfig};
 use crate::lifelong::LifelongConfig;
-use crate::mphrl::{AgentConfig, Method, PpoConfig};
+use crate::mphrl::model_primitive::LearnPrimitivesConfig;
+use crate::mphrl::{AgentConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig};
 
 /// A named configuration.
 pub struct Preset {
     /// The name `mphrl train` takes.
-    pub name: &'static str,
-    /// One line on what it runs.
-    pub description: &'static str,
-    build: fn() -> TrainConfig,
+    pub name: String,
+    /// One line on what it runs and which figure or table of the paper it reproduces.
+    pub description: String,
+    world: World,
+    experiment: &'static Experiment,
 }
 
 impl Preset {
-    /// The preset's configuration.
+    /// The preset's configuration (seed 0).
     pub fn config(&self) -> TrainConfig {
-        (self.build)()
+        let mut c = (self.experiment.build)(self.world);
+        c.name = self.name.clone();
+        c
     }
 }
 
@@ -29,10 +34,31 @@ impl Preset {
 /// which shows the lifelong loop (decomposition, then transfer) within minutes on 2 cores.
 pub const DEFAULT_PRESET: &str = "quickstart";
 
-#[derive(Clone, Copy)]
+/// The body that walks the mazes.
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum World {
+    /// The point mass (fast).
     Point,
+    /// MuJoCo's ant (the paper).
     Ant,
+}
+
+impl World {
+    fn prefix(self) -> &'static str {
+        match self {
+            World::Point => "point",
+            World::Ant => "ant",
+        }
+    }
+}
+
+/// One experiment of the paper, buildable on either world.
+struct Experiment {
+    /// Name without the world prefix.
+    name: &'static str,
+    /// What it runs, and where the paper reports it.
+    description: &'static str,
+    build: fn(World) -> TrainConfig,
 }
 
 fn maze_files(names: &[&str]) -> Vec<PathBuf> {
@@ -42,15 +68,16 @@ fn maze_files(names: &[&str]) -> Vec<PathBuf> {
         .collect()
 }
 
-fn ten_maze() -> Vec<PathBuf> {
-    (1..=10)
-        .map(|i| PathBuf::from(format!("mazes/10-maze/{i:02}.toml")))
+/// Tasks 1..=n of a taskset directory (`mazes/DIR/01.toml`, ...).
+fn taskset(dir: &str, n: usize) -> Vec<PathBuf> {
+    (1..=n)
+        .map(|i| PathBuf::from(format!("mazes/{dir}/{i:02}.toml")))
         .collect()
 }
 
-/// The paper's agent for `method`, K from `labels`.
-fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
-    let ppo = match world {
+/// The PPO schedule of a world.
+fn ppo(world: World) -> PpoConfig {
+    match world {
         // Table 1: 16 actors × 2048 steps, minibatches of 256 per actor.
         World::Ant => PpoConfig::default(),
         // The point mass learns from far fewer samples: 16 × 256 per iteration.
@@ -59,7 +86,11 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
             minibatch_per_actor: 64,
             ..PpoConfig::default()
         },
-    };
+    }
+}
+
+/// The paper's agent for `method`, K from `labels`.
+fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
     let policy_hidden = match method {
         Method::Mphrl => vec![16, 16],
         Method::Ppo => vec![64, 64],
@@ -68,18 +99,13 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
         method,
         labels,
         policy_hidden,
-        ppo,
+        ppo: ppo(world),
         ..AgentConfig::default()
     }
 }
 
-fn run(
-    name: &str,
-    world: World,
-    tasks: Vec<PathBuf>,
-    method: Method,
-    labels: LabelScheme,
-) -> TrainConfig {
+/// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
+fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -> TrainConfig {
     let (env, budget) = match world {
         World::Point => (
             EnvConfig::PointMaze {
@@ -97,7 +123,7 @@ fn run(
         ),
     };
     TrainConfig {
-        name: name.to_string(),
+        name: String::new(),
         seed: 0,
         threads: None,
         env,
@@ -109,36 +135,222 @@ fn run(
     }
 }
 
-macro_rules! preset {
-    ($name:literal, $desc:literal, $world:expr, $tasks:expr, $method:expr, $labels:expr) => {
-        Preset {
-            name: $name,
-            description: $desc,
-            build: || run($name, $world, $tasks, $method, $labels),
-        }
-    };
+/// MPHRL on the 10-Maze with the standard four corridor primitives.
+fn ten_maze_mphrl(world: World) -> TrainConfig {
+    run(
+        world,
+        taskset("10-maze", 10),
+        Method::Mphrl,
+        LabelScheme::Corridor,
+    )
 }
 
-/// Every preset.
+/// The 10-Maze MPHRL run with hand-designed primitives of noise `inside` / `outside`.
+fn noise(world: World, inside: f32, outside: f32) -> TrainConfig {
+    let mut c = ten_maze_mphrl(world);
+    c.agent.primitives = PrimitivesConfig::HandDesigned {
+        sigma_inside: inside,
+        sigma_outside: outside,
+    };
+    c
+}
+
+/// The 10-Maze MPHRL run with the label scheme `labels` (the model-diversity table).
+fn diversity(world: World, labels: LabelScheme) -> TrainConfig {
+    let mut c = ten_maze_mphrl(world);
+    c.agent.labels = labels;
+    c
+}
+
+/// The experience experiment: learn the first `after` 10-Maze tasks, then relearn tasks
+/// 1..`after`−1, each starting from the subpolicies saved after task `after`.
+fn experience(world: World, after: usize) -> TrainConfig {
+    let mut tasks = taskset("10-maze", after);
+    tasks.extend(taskset("10-maze", after - 1));
+    let mut c = run(world, tasks, Method::Mphrl, LabelScheme::Corridor);
+    c.lifelong.relearn_from = Some(after);
+    c
+}
+
+/// The 10-Maze-v2 taskset (its source task does not show every corridor), threshold 70 %.
+fn ten_maze_v2(world: World, method: Method) -> TrainConfig {
+    let mut c = run(
+        world,
+        taskset("10-maze-v2", 10),
+        method,
+        LabelScheme::Corridor,
+    );
+    c.lifelong.success_threshold = 0.7;
+    c
+}
+
+/// Every experiment, in the paper's order.
+static EXPERIMENTS: &[Experiment] = &[
+    Experiment {
+        name: "l-maze-mphrl",
+        description: "single task (Fig. 2): MPHRL, 2 primitives (H-V corridors), L-Maze",
+        build: |w| run(w, maze_files(&["l-maze.toml"]), Method::Mphrl, LabelScheme::HorizontalVertical),
+    },
+    Experiment {
+        name: "l-maze-ppo",
+        description: "single task (Fig. 2): PPO baseline, L-Maze",
+        build: |w| run(w, maze_files(&["l-maze.toml"]), Method::Ppo, LabelScheme::Corridor),
+    },
+    Experiment {
+        name: "d-maze-mphrl",
+        description: "single task (Fig. 2): MPHRL, 4 primitives (corridors), D-Maze",
+        build: |w| run(w, maze_files(&["d-maze.toml"]), Method::Mphrl, LabelScheme::Corridor),
+    },
+    Experiment {
+        name: "d-maze-ppo",
+        description: "single task (Fig. 2): PPO baseline, D-Maze",
+        build: |w| run(w, maze_files(&["d-maze.toml"]), Method::Ppo, LabelScheme::Corridor),
+    },
+    Experiment {
+        name: "10-maze-mphrl",
+        description: "lifelong (Fig. 3a): MPHRL, 4 corridor primitives σ 0 / 0.5, 10-Maze",
+        build: ten_maze_mphrl,
+    },
+    Experiment {
+        name: "10-maze-ppo",
+        description: "lifelong (Fig. 3a): PPO baseline re-initialized per task, 10-Maze",
+        build: |w| run(w, taskset("10-maze", 10), Method::Ppo, LabelScheme::Corridor),
+    },
+    Experiment {
+        name: "10-maze-noise-a",
+        description: "model noise (Fig. 6a) (a): σ inside 0.4 / outside 0.5, good models, limited distinction",
+        build: |w| noise(w, 0.4, 0.5),
+    },
+    Experiment {
+        name: "10-maze-noise-b",
+        description: "model noise (Fig. 6a) (b): σ 0.5 / 1.0, good models, reasonable distinction",
+        build: |w| noise(w, 0.5, 1.0),
+    },
+    Experiment {
+        name: "10-maze-noise-c",
+        description: "model noise (Fig. 6a) (c): σ 5 / 10, bad models, reasonable distinction",
+        build: |w| noise(w, 5.0, 10.0),
+    },
+    Experiment {
+        name: "10-maze-noise-d",
+        description: "model noise (Fig. 6a) (d): σ 9 / 10, bad models, limited distinction",
+        build: |w| noise(w, 9.0, 10.0),
+    },
+    Experiment {
+        name: "10-maze-noise-e",
+        description: "model noise (Fig. 6a) (e): σ 0.5 / 0.5, identical models (no distinction)",
+        build: |w| noise(w, 0.5, 0.5),
+    },
+    Experiment {
+        name: "10-maze-corner-confusion",
+        description: "overlapping primitives (Fig. 6b): both corridors' primitives σ 0 in each turn square",
+        build: |w| diversity(w, LabelScheme::CornerConfusion),
+    },
+    Experiment {
+        name: "10-maze-extra",
+        description: "model diversity (Table 2) Extra: a fifth primitive for moving horizontally (5)",
+        build: |w| diversity(w, LabelScheme::Extra),
+    },
+    Experiment {
+        name: "10-maze-hv-corridors",
+        description: "model diversity (Table 2) H-V corridors: horizontal and vertical primitives (2)",
+        build: |w| diversity(w, LabelScheme::HorizontalVertical),
+    },
+    Experiment {
+        name: "10-maze-velocity",
+        description: "model diversity (Table 2) Velocity: moving horizontally / vertically (2)",
+        build: |w| diversity(w, LabelScheme::Velocity),
+    },
+    Experiment {
+        name: "10-maze-oracle",
+        description: "oracle gating controller (Fig. 7): the true corridor label picks the subpolicy",
+        build: |w| {
+            let mut c = ten_maze_mphrl(w);
+            c.agent.gating.mode = GatingMode::Oracle;
+            c
+        },
+    },
+    Experiment {
+        name: "10-maze-gating-transfer",
+        description: "gating-controller transfer (Fig. 6c): the controller is kept, not reset, per task",
+        build: |w| {
+            let mut c = ten_maze_mphrl(w);
+            c.lifelong.transfer_gating = true;
+            c
+        },
+    },
+    Experiment {
+        name: "10-maze-subpolicy-reinit",
+        description: "subpolicy transfer (Fig. 6c): every network re-initialized per task",
+        build: |w| {
+            let mut c = ten_maze_mphrl(w);
+            c.lifelong.reinit_subpolicies = true;
+            c
+        },
+    },
+    Experiment {
+        name: "10-maze-coupled",
+        description: "coupled posterior (Table 4): Eq. 1 instead of the decoupled Eq. 8",
+        build: |w| {
+            let mut c = ten_maze_mphrl(w);
+            c.agent.gating.posterior = Posterior::Coupled;
+            c
+        },
+    },
+    Experiment {
+        name: "10-maze-experience-10",
+        description: "experience (Table 3): learn 10 tasks, then relearn tasks 1-9 from the subpolicies after task 10",
+        build: |w| experience(w, 10),
+    },
+    Experiment {
+        name: "10-maze-experience-6",
+        description: "experience (Table 3): learn 6 tasks, then relearn tasks 1-5 from the subpolicies after task 6",
+        build: |w| experience(w, 6),
+    },
+    Experiment {
+        name: "10-maze-v2-mphrl",
+        description: "partial decomposition (Fig. 8): MPHRL, hand-designed primitives, 10-Maze-v2",
+        build: |w| ten_maze_v2(w, Method::Mphrl),
+    },
+    Experiment {
+        name: "10-maze-v2-learned",
+        description: "learned primitives (Fig. 8): learns the 4 primitives on mazes/corridors/ first, then 10-Maze-v2",
+        build: |w| {
+            let mut c = ten_maze_v2(w, Method::Mphrl);
+            let mut learn = LearnPrimitivesConfig::default();
+            learn.agent.ppo = ppo(w);
+            c.agent.primitives = PrimitivesConfig::Learned {
+                file: None,
+                learn: Box::new(learn),
+            };
+            c
+        },
+    },
+    Experiment {
+        name: "10-maze-v2-ppo",
+        description: "partial decomposition (Fig. 8): PPO baseline, 10-Maze-v2",
+        build: |w| ten_maze_v2(w, Method::Ppo),
+    },
+];
+
+/// Every preset: `quickstart`, then each experiment on the point mass and on the ant.
 pub fn presets() -> Vec<Preset> {
-    use LabelScheme::{Corridor, HorizontalVertical};
-    use Method::{Mphrl, Ppo};
-    use World::{Ant, Point};
-    vec![
-        preset!("quickstart", "MPHRL (4 primitives) through the point-mass 10-Maze: the lifelong loop in minutes on 2 cores", Point, ten_maze(), Mphrl, Corridor),
-        preset!("point-l-maze-mphrl", "single task: MPHRL, 2 primitives (H-V), point-mass L-Maze", Point, maze_files(&["l-maze.toml"]), Mphrl, HorizontalVertical),
-        preset!("point-l-maze-ppo", "single task: PPO baseline, point-mass L-Maze", Point, maze_files(&["l-maze.toml"]), Ppo, Corridor),
-        preset!("point-d-maze-mphrl", "single task: MPHRL, 4 primitives (corridors), point-mass D-Maze", Point, maze_files(&["d-maze.toml"]), Mphrl, Corridor),
-        preset!("point-d-maze-ppo", "single task: PPO baseline, point-mass D-Maze", Point, maze_files(&["d-maze.toml"]), Ppo, Corridor),
-        preset!("point-10-maze-mphrl", "lifelong: MPHRL, 4 primitives, point-mass 10-Maze", Point, ten_maze(), Mphrl, Corridor),
-        preset!("point-10-maze-ppo", "lifelong: PPO baseline re-initialized per task, point-mass 10-Maze", Point, ten_maze(), Ppo, Corridor),
-        preset!("ant-l-maze-mphrl", "single task: MPHRL, 2 primitives (H-V), ant L-Maze (the paper's setting)", Ant, maze_files(&["l-maze.toml"]), Mphrl, HorizontalVertical),
-        preset!("ant-l-maze-ppo", "single task: PPO baseline, ant L-Maze", Ant, maze_files(&["l-maze.toml"]), Ppo, Corridor),
-        preset!("ant-d-maze-mphrl", "single task: MPHRL, 4 primitives, ant D-Maze", Ant, maze_files(&["d-maze.toml"]), Mphrl, Corridor),
-        preset!("ant-d-maze-ppo", "single task: PPO baseline, ant D-Maze", Ant, maze_files(&["d-maze.toml"]), Ppo, Corridor),
-        preset!("ant-10-maze-mphrl", "lifelong: MPHRL, 4 primitives, ant 10-Maze (Table 2)", Ant, ten_maze(), Mphrl, Corridor),
-        preset!("ant-10-maze-ppo", "lifelong: PPO baseline re-initialized per task, ant 10-Maze (Table 2)", Ant, ten_maze(), Ppo, Corridor),
-    ]
+    let quickstart = Preset {
+        name: DEFAULT_PRESET.to_string(),
+        description: "MPHRL (4 primitives) through the point-mass 10-Maze: the lifelong loop in minutes on 2 cores".to_string(),
+        world: World::Point,
+        experiment: &EXPERIMENTS[4],
+    };
+    let mut all = vec![quickstart];
+    for world in [World::Point, World::Ant] {
+        all.extend(EXPERIMENTS.iter().map(|e| Preset {
+            name: format!("{}-{}", world.prefix(), e.name),
+            description: e.description.to_string(),
+            world,
+            experiment: e,
+        }));
+    }
+    all
 }
 
 /// The preset called `name`.
@@ -147,4 +359,49 @@ pub fn preset(name: &str) -> Option<TrainConfig> {
         .into_iter()
         .find(|p| p.name == name)
         .map(|p| p.config())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_validates_and_names_its_config() {
+        let all = presets();
+        assert_eq!(all.len(), 1 + 2 * EXPERIMENTS.len());
+        let mut names: Vec<&str> = all.iter().map(|p| p.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), all.len(), "preset names are unique");
+        for p in &all {
+            let c = p.config();
+            c.validate(&p.name).unwrap();
+            assert_eq!(c.name, p.name);
+            for t in c.env.tasks() {
+                assert!(t.exists(), "{}: {} missing", p.name, t.display());
+            }
+        }
+    }
+
+    #[test]
+    fn ablations_change_only_their_switch() {
+        let base = preset("point-10-maze-mphrl").unwrap();
+        let noise = preset("point-10-maze-noise-c").unwrap();
+        assert_eq!(
+            noise.agent.primitives,
+            PrimitivesConfig::HandDesigned {
+                sigma_inside: 5.0,
+                sigma_outside: 10.0
+            }
+        );
+        assert_eq!(noise.lifelong, base.lifelong);
+        let exp = preset("ant-10-maze-experience-6").unwrap();
+        assert_eq!(exp.env.tasks().len(), 6 + 5);
+        assert_eq!(exp.env.tasks()[6], base.env.tasks()[0]);
+        assert_eq!(exp.lifelong.relearn_from, Some(6));
+        assert_eq!(exp.lifelong.task_budget, 30_000_000);
+        let v2 = preset("point-10-maze-v2-ppo").unwrap();
+        assert_eq!(v2.lifelong.success_threshold, 0.7);
+        assert_eq!(v2.agent.method, Method::Ppo);
+    }
 }

@@ -53,10 +53,15 @@ pub enum PrimitivesConfig {
         /// σ outside it.
         sigma_outside: f32,
     },
-    /// Learned prediction networks loaded from a file (`mphrl learn-primitives`).
+    /// Learned prediction networks (`mphrl learn-primitives` writes a file of them).
     Learned {
-        /// The primitives file.
-        file: std::path::PathBuf,
+        /// The primitives file; none: the run learns them first into its directory's
+        /// `primitives.json` (the learned-primitives experiment), with `learn`.
+        #[serde(default)]
+        file: Option<std::path::PathBuf>,
+        /// How a run learns them when `file` is none.
+        #[serde(default)]
+        learn: Box<super::model_primitive::LearnPrimitivesConfig>,
     },
 }
 
@@ -260,6 +265,10 @@ pub enum AgentError {
     /// The learned model primitives could not be loaded.
     #[error(transparent)]
     Primitives(#[from] super::model_primitive::PrimitiveFileError),
+    /// Learned primitives without a file: only a run (which learns them first) can build
+    /// this agent.
+    #[error("primitives.kind = \"learned\" without a file: train it as a run (which learns them first) or give `file`")]
+    PrimitivesNotLearned,
     /// The learned primitives file holds another number of primitives than the scheme.
     #[error("{file}: holds {found} primitives, the label scheme {scheme:?} needs {expected}")]
     PrimitiveCount {
@@ -295,7 +304,8 @@ impl Agent {
         let policy =
             MixturePolicy::new(k, obs_dim, act_dim, &config.policy_hidden, &mut rngs.init)?;
         let learned_primitives = match (&config.method, &config.primitives) {
-            (Method::Mphrl, PrimitivesConfig::Learned { file }) => {
+            (Method::Mphrl, PrimitivesConfig::Learned { file, .. }) => {
+                let file = file.as_ref().ok_or(AgentError::PrimitivesNotLearned)?;
                 let l = Learned::load(file, obs_dim, act_dim)?;
                 if l.nets.len() != k {
                     return Err(AgentError::PrimitiveCount {
