@@ -49,6 +49,9 @@ pub struct LifelongConfig {
     /// Every task after the N-th starts from the subpolicies saved after task N (the
     /// "experience" experiment: the taskset lists tasks 1..N, then the tasks to relearn).
     pub relearn_from: Option<usize>,
+    /// End the run at the first task that ran out of budget (the paper's tables leave the
+    /// tasks after an N/A empty); off: go on with the next task (the authors' code).
+    pub stop_at_unsolved: bool,
 }
 
 impl Default for LifelongConfig {
@@ -62,6 +65,7 @@ impl Default for LifelongConfig {
             reinit_subpolicies: false,
             start_from: None,
             relearn_from: None,
+            stop_at_unsolved: true,
         }
     }
 }
@@ -100,9 +104,11 @@ pub struct RunState {
 }
 
 impl RunState {
-    /// Whether every task has ended.
-    pub fn finished(&self, tasks: usize) -> bool {
+    /// Whether the run is over: every task has ended, or (with `stop_at_unsolved`) the
+    /// last one ran out of budget.
+    pub fn finished(&self, tasks: usize, lifelong: &LifelongConfig) -> bool {
         self.task >= tasks
+            || (lifelong.stop_at_unsolved && self.tasks.last().is_some_and(|t| !t.solved))
     }
 }
 
@@ -278,7 +284,7 @@ impl Run {
             state: ck.state,
             envs: None,
         };
-        if !run.state.finished(run.mazes.len()) {
+        if !run.state.finished(run.mazes.len(), &run.config.lifelong) {
             let mut envs = run.build_envs();
             envs.load_state(&ck.actors)
                 .map_err(|e| file_error(&path, e))?;
@@ -326,7 +332,7 @@ impl Run {
         observer: &mut dyn Observer,
     ) -> Result<bool, RunError> {
         let lc = self.config.lifelong.clone();
-        while !self.state.finished(self.mazes.len()) {
+        while !self.state.finished(self.mazes.len(), &lc) {
             if max_steps.is_some_and(|m| self.state.total_timesteps >= m) {
                 return Ok(false);
             }

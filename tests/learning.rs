@@ -334,13 +334,14 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
 #[test]
 fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
     let tasks = vec![maze("l-maze.toml"), maze("10-maze/01.toml")];
-    let config = point_config(
+    let mut config = point_config(
         "resume",
         tasks,
         Method::Mphrl,
         LabelScheme::Corridor,
         60_000,
     );
+    config.lifelong.stop_at_unsolved = false;
     let whole = scratch("whole");
     let (_, _) = train(config.clone(), &whole);
 
@@ -505,6 +506,7 @@ fn relearned_tasks_start_from_the_subpolicies_saved_after_task_n() {
     config.agent.ppo.lr = 0.0;
     config.lifelong.reinit_subpolicies = true;
     config.lifelong.relearn_from = Some(2);
+    config.lifelong.stop_at_unsolved = false;
     train(config.clone(), &dir);
     let policy = |n: usize| {
         std::fs::read_to_string(dir.join(format!("policy-after-task-{n}.json"))).unwrap()
@@ -566,6 +568,7 @@ fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
     assert!(err.contains("without a file"), "{err}");
 
     let (run, _) = train(config.clone(), &dir);
+    assert_eq!(run.state().tasks.len(), 1);
     let learned = Learned::load(&dir.join("primitives.json"), 10, 2).unwrap();
     assert_eq!(learned.nets.len(), 4);
     assert_eq!(run.agent().learned_primitives.as_ref(), Some(&learned));
@@ -573,4 +576,30 @@ fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
     let resumed = Run::resume(config, &dir).unwrap();
     assert_eq!(resumed.agent().learned_primitives.as_ref(), Some(&learned));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_stops_at_the_first_unsolved_task_unless_told_to_go_on() {
+    let l = maze("l-maze.toml");
+    let mut config = point_config(
+        "stop",
+        vec![l.clone(), l],
+        Method::Ppo,
+        LabelScheme::Corridor,
+        2048,
+    );
+    let dir = scratch("stop");
+    let (run, _) = train(config.clone(), &dir);
+    assert_eq!(
+        run.state().tasks.len(),
+        1,
+        "one 2048-step task cannot be solved"
+    );
+    assert!(!run.state().tasks[0].solved);
+    config.lifelong.stop_at_unsolved = false;
+    let dir2 = scratch("go-on");
+    let (run, _) = train(config, &dir2);
+    assert_eq!(run.state().tasks.len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
 }
