@@ -250,16 +250,7 @@ impl Run {
     /// (the one in its `config.toml`); another is refused.
     pub fn resume(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
         let path = Self::checkpoint_path(dir);
-        let bytes = std::fs::read(&path).map_err(|e| file_error(&path, e))?;
-        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(file_error(&path, "not an mphrl checkpoint (bad header)"));
-        }
-        let ck: Checkpoint = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
-            file_error(
-                &path,
-                format!("corrupt or from another version of mphrl ({e})"),
-            )
-        })?;
+        let ck = read_checkpoint(&path)?;
         if ck.config != config.to_toml() {
             return Err(file_error(
                 &path,
@@ -540,6 +531,34 @@ pub const METRICS_HEADER: [&str; 18] = [
     "lr_mult",
     "steps_per_second",
 ];
+
+fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {
+    let bytes = std::fs::read(path).map_err(|e| file_error(path, e))?;
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(file_error(path, "not an mphrl checkpoint (bad header)"));
+    }
+    postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+        file_error(
+            path,
+            format!("corrupt or from another version of mphrl ({e})"),
+        )
+    })
+}
+
+/// The configuration and the agent of a checkpoint (`checkpoint.bin`, or a run directory
+/// holding one), to act with what a run has learned so far.
+pub fn load_checkpoint(path: &Path) -> Result<(TrainConfig, Agent), RunError> {
+    let file = if path.is_dir() {
+        Run::checkpoint_path(path)
+    } else {
+        path.to_path_buf()
+    };
+    let ck = read_checkpoint(&file)?;
+    let config = TrainConfig::from_toml_str(&ck.config, &file.display().to_string())?;
+    let mut agent = ck.agent;
+    agent.config = config.agent.clone();
+    Ok((config, agent))
+}
 
 /// The agent configuration a run in `dir` builds its agent from: `config.agent`, with
 /// learned primitives that have no file learned first (on the corridor environments, seeded

@@ -214,6 +214,35 @@ fn train_writes_a_run_directory_and_resumes_it() {
         err.contains("bad-config.toml") && err.contains("budget"),
         "{err}"
     );
+    // The run's agent, drawn in its maze: a decomposition PNG and an animated GIF.
+    let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/mazes/l-maze.toml");
+    for (name, magic) in [("episode.png", &b"\x89PNG"[..]), ("episode.gif", b"GIF89a")] {
+        let pic = dir.join(name);
+        let out = mphrl(&["render", d, "--maze", maze, "--out", pic.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("subpolicy shares 1:"), "{stdout}");
+        assert!(std::fs::read(&pic).unwrap().starts_with(magic), "{name}");
+    }
+    // Something that is not a checkpoint is named in the error.
+    let out = mphrl(&[
+        "render",
+        dir.join("metrics.csv").to_str().unwrap(),
+        "--maze",
+        maze,
+        "--out",
+        "x.png",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("metrics.csv") && err.contains("not an mphrl checkpoint"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -94,6 +94,24 @@ enum Command {
     },
     /// Lists the presets, one line each.
     Presets,
+    /// Pictures of what a run learned: one episode of its agent in a maze, from above, the
+    /// path coloured by the subpolicy that acted (PNG/SVG), or animated with the bodies (GIF).
+    Render {
+        /// A run's checkpoint.bin, or its run directory.
+        checkpoint: PathBuf,
+        /// The maze to run the episode in.
+        #[arg(long)]
+        maze: PathBuf,
+        /// Output picture: .png or .svg (the decomposition) or .gif (the animated episode).
+        #[arg(long)]
+        out: PathBuf,
+        /// Seed of the episode's initial state and actions.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// GIF: a frame every N environment steps.
+        #[arg(long, default_value_t = 8)]
+        frame_every: usize,
+    },
     /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
     Bench {
         /// Seconds per measured window (three windows after a warm-up).
@@ -250,6 +268,13 @@ fn run(cli: Cli) -> Result<()> {
             steps,
             seed,
         } => learn_primitives(&world, &out, steps, seed),
+        Command::Render {
+            checkpoint,
+            maze,
+            out,
+            seed,
+            frame_every,
+        } => render(&checkpoint, &maze, &out, seed, frame_every),
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
                 println!("{:<32} {}", p.name, p.description);
@@ -312,6 +337,57 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
     })?;
     learned.save(out)?;
     println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `mphrl render`.
+fn render(checkpoint: &Path, maze: &Path, out: &Path, seed: u64, frame_every: usize) -> Result<()> {
+    use mphrl::render::{draw_decomposition, record_episode, write_episode_gif};
+    let (config, agent) = mphrl::lifelong::load_checkpoint(checkpoint)?;
+    let maze = Maze::from_file(maze)?;
+    let mut env = config.env.build(maze.clone());
+    if env.observation_dim() != agent.obs_dim || env.action_dim() != agent.act_dim {
+        bail!(
+            "{}: the agent takes {} observations and {} actions, this environment {} and {}",
+            checkpoint.display(),
+            agent.obs_dim,
+            agent.act_dim,
+            env.observation_dim(),
+            env.action_dim()
+        );
+    }
+    let gif = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+    let trace = record_episode(
+        &agent,
+        &mut *env,
+        seed,
+        Some(if gif { frame_every } else { usize::MAX }),
+    );
+    if gif {
+        write_episode_gif(&maze, &trace, out, 50)?;
+    } else {
+        draw_decomposition(&maze, &trace, out)?;
+    }
+    let shares: Vec<String> = trace
+        .shares()
+        .iter()
+        .enumerate()
+        .map(|(k, s)| format!("{}: {:.0} %", k + 1, 100.0 * s))
+        .collect();
+    println!(
+        "{} steps, return {:.1}, {}; subpolicy shares {}; wrote {}",
+        trace.steps.len(),
+        trace.episode_return(),
+        if trace.success {
+            "goal reached"
+        } else {
+            "goal not reached"
+        },
+        shares.join(", "),
+        out.display()
+    );
     Ok(())
 }
 

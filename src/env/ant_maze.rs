@@ -285,4 +285,8 @@ impl Env for AntMaze {
         (self.distance, self.steps) = (distance, steps);
         Ok(())
     }
+
+    fn shapes(&self) -> Vec<crate::sim::Shape> {
+        crate::sim::body_shapes(self.ant.world())
+    }
 }

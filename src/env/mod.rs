@@ -238,6 +238,8 @@ pub trait Env: Send {
     fn save_state(&self) -> Vec<u8>;
     /// Restores a state from [`Env::save_state`] of an environment built the same way.
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError>;
+    /// The moving bodies as shapes in the world frame (m), for pictures.
+    fn shapes(&self) -> Vec<crate::sim::Shape>;
 }
 
 /// A saved environment state that does not fit the environment.
@@ -278,5 +280,8 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
         (**self).load_state(bytes)
+    }
+    fn shapes(&self) -> Vec<crate::sim::Shape> {
+        (**self).shapes()
     }
 }

@@ -267,4 +267,13 @@ impl Env for PointMaze {
         (self.pos, self.vel, self.distance, self.steps) = (pos, vel, distance, steps);
         Ok(())
     }
+
+    /// The point mass as a ball resting on the floor.
+    fn shapes(&self) -> Vec<crate::sim::Shape> {
+        let r = self.config.radius;
+        vec![crate::sim::Shape::Ball {
+            center: [self.pos[0], self.pos[1], r],
+            radius: r,
+        }]
+    }
 }

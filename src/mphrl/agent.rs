@@ -460,33 +460,25 @@ impl Agent {
                 },
             )
             .collect();
-        let (policy, gating, normalizer) = (&self.policy, &self.gating, &self.normalizer);
-        let mode = self.config.gating.mode;
-        let k = policy.len();
+        let acting = Acting {
+            policy: &self.policy,
+            gating: self.gating.as_ref(),
+            normalizer: &self.normalizer,
+            mode: self.config.gating.mode,
+            scheme,
+        };
         envs.par_actors(&mut slots, |_, actor, slot| {
-            let mut ws = MlpWorkspace::new(&policy.subpolicies[0]);
-            let mut gws = gating.as_ref().map(|g| MlpWorkspace::new(&g.net));
-            let mut x = vec![0.0; d];
-            let mut logits = vec![0.0; k];
-            let mut probs = vec![1.0; k];
-            let mut mean = vec![0.0; ad];
+            let mut scratch = acting.scratch();
             for t in 0..t_len {
                 slot.obs[t * d..(t + 1) * d].copy_from_slice(actor.observation());
-                normalizer.normalize(actor.observation(), &mut x);
-                if let (Some(g), Some(gws)) = (gating, gws.as_mut()) {
-                    match mode {
-                        GatingMode::Soft => g.probs(&x, gws, &mut logits, &mut probs),
-                        GatingMode::Hard => {
-                            g.probs(&x, gws, &mut logits, &mut probs);
-                            one_hot(argmax(&probs), &mut probs);
-                        }
-                        GatingMode::Oracle => {
-                            one_hot(actor.labels().hard(scheme).unwrap_or(0), &mut probs)
-                        }
-                    }
-                }
                 let action = &mut slot.actions[t * ad..(t + 1) * ad];
-                policy.act(&x, &probs, &mut ws, &mut mean, slot.rng, action);
+                acting.act(
+                    actor.observation(),
+                    || actor.labels(),
+                    &mut scratch,
+                    slot.rng,
+                    action,
+                );
                 let s = actor.step(action);
                 slot.rewards[t] = s.step.reward;
                 slot.terminated[t] = s.step.terminated;
@@ -737,6 +729,89 @@ impl Agent {
             gating_loss,
             gating_accuracy,
             lr_mult,
+        }
+    }
+}
+
+/// What acting needs of an agent (borrowed, so actors act in parallel): the
+/// subpolicies, the gating controller, the observation normalizer and the gating mode.
+pub struct Acting<'a> {
+    /// The subpolicies.
+    pub policy: &'a MixturePolicy,
+    /// The gating controller (none for the PPO baseline).
+    pub gating: Option<&'a GatingController>,
+    /// Observation normalizer.
+    pub normalizer: &'a RunningNormalizer,
+    /// How the mixture weights are formed.
+    pub mode: GatingMode,
+    /// The label scheme (the oracle's labels).
+    pub scheme: LabelScheme,
+}
+
+/// Per-thread buffers of [`Acting::act`]; after a step `probs` holds the mixture weights
+/// used (length K).
+pub struct ActScratch {
+    ws: MlpWorkspace,
+    gws: Option<MlpWorkspace>,
+    x: Vec<f32>,
+    logits: Vec<f32>,
+    /// The mixture weights of the last step (K).
+    pub probs: Vec<f32>,
+    mean: Vec<f32>,
+}
+
+impl Acting<'_> {
+    /// Buffers for one thread.
+    pub fn scratch(&self) -> ActScratch {
+        let k = self.policy.len();
+        ActScratch {
+            ws: MlpWorkspace::new(&self.policy.subpolicies[0]),
+            gws: self.gating.map(|g| MlpWorkspace::new(&g.net)),
+            x: vec![0.0; self.normalizer.dim()],
+            logits: vec![0.0; k],
+            probs: vec![1.0; k],
+            mean: vec![0.0; self.policy.action_dim()],
+        }
+    }
+
+    /// Samples an action for the raw observation `obs` into `action`; returns the
+    /// subpolicy that acted. `labels` gives the state's labels (asked only by the oracle).
+    /// Allocation-free.
+    pub fn act(
+        &self,
+        obs: &[f32],
+        labels: impl FnOnce() -> crate::env::Labels,
+        s: &mut ActScratch,
+        rng: &mut ChaCha8Rng,
+        action: &mut [f32],
+    ) -> usize {
+        self.normalizer.normalize(obs, &mut s.x);
+        if let (Some(g), Some(gws)) = (self.gating, s.gws.as_mut()) {
+            match self.mode {
+                GatingMode::Soft => g.probs(&s.x, gws, &mut s.logits, &mut s.probs),
+                GatingMode::Hard => {
+                    g.probs(&s.x, gws, &mut s.logits, &mut s.probs);
+                    one_hot(argmax(&s.probs), &mut s.probs);
+                }
+                GatingMode::Oracle => {
+                    one_hot(labels().hard(self.scheme).unwrap_or(0), &mut s.probs)
+                }
+            }
+        }
+        self.policy
+            .act(&s.x, &s.probs, &mut s.ws, &mut s.mean, rng, action)
+    }
+}
+
+impl Agent {
+    /// The agent's acting part.
+    pub fn acting(&self) -> Acting<'_> {
+        Acting {
+            policy: &self.policy,
+            gating: self.gating.as_ref(),
+            normalizer: &self.normalizer,
+            mode: self.config.gating.mode,
+            scheme: self.config.labels,
         }
     }
 }

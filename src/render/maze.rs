@@ -137,19 +137,25 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Picture size (width, height) (pixels) for [`draw_maze_on`] of `maze`: sized to the
+/// maze's aspect ratio.
+pub(crate) fn maze_figure_size(maze: &Maze) -> (u32, u32) {
+    let size = maze.bounds().size();
+    let (w, h) = (size[0] + 2.0 * PAD, size[1] + 2.0 * PAD);
+    let per_metre = PLOT_SIDE / w.max(h);
+    let plot = |metres: f32| (metres * per_metre).max(MIN_PLOT_SIDE).round() as u32;
+    (
+        plot(w) + Y_LABEL_AREA + 2 * MARGIN + LEGEND_WIDTH,
+        plot(h) + X_LABEL_AREA + 2 * MARGIN + TITLE_HEIGHT,
+    )
+}
+
 /// A maze as a [`Figure`], sized to the maze's aspect ratio.
 struct MazeFigure<'m>(&'m Maze);
 
 impl Figure for MazeFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        let size = self.0.bounds().size();
-        let (w, h) = (size[0] + 2.0 * PAD, size[1] + 2.0 * PAD);
-        let per_metre = PLOT_SIDE / w.max(h);
-        let plot = |metres: f32| (metres * per_metre).max(MIN_PLOT_SIDE).round() as u32;
-        (
-            plot(w) + Y_LABEL_AREA + 2 * MARGIN + LEGEND_WIDTH,
-            plot(h) + X_LABEL_AREA + 2 * MARGIN + TITLE_HEIGHT,
-        )
+        maze_figure_size(self.0)
     }
 
     fn draw<DB: DrawingBackend>(

@@ -1,6 +1,7 @@
 //! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension, with a
 //! bundled font (DejaVu Sans, `assets/fonts/`) so that no system font or C library is needed.
 
+pub mod episode;
 pub mod maze;
 
 use std::path::{Path, PathBuf};
@@ -12,6 +13,7 @@ use plotters::prelude::{
 };
 use plotters::style::{register_font, FontStyle};
 
+pub use episode::{draw_decomposition, record_episode, write_episode_gif, EpisodeTrace};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
 /// The font plotters' "sans-serif" family resolves to.
@@ -77,7 +79,7 @@ pub trait Figure {
 }
 
 /// Registers the bundled font once per process; `false` if it was rejected.
-fn bundled_font_registered() -> bool {
+pub(crate) fn bundled_font_registered() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| register_font("sans-serif", FontStyle::Normal, BUNDLED_FONT).is_ok())
 }
@@ -127,7 +129,7 @@ fn draw_on<DB: DrawingBackend>(
 
 /// `dir/.name.partial.ext` for `dir/name.ext`: same directory (so the rename is atomic) and
 /// same extension (the PNG encoder picks its format from it).
-fn partial_path(out: &Path) -> PathBuf {
+pub(crate) fn partial_path(out: &Path) -> PathBuf {
     let stem = out
         .file_stem()
         .map(|s| s.to_string_lossy())

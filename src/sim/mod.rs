@@ -6,10 +6,12 @@
 
 pub mod contact;
 pub mod lidar;
+pub mod sketch;
 pub mod world;
 
 pub use contact::{BodyContactForces, ContactForces};
 pub use lidar::{Lidar, LidarConfig, RayFrame};
+pub use sketch::{body_shapes, Shape};
 pub use world::{insert_walls, SimConfig, World, WorldSnapshot};
 
 use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode};

@@ -1,0 +1,354 @@
+//! Pictures of what was learned: one episode of a trained agent in a maze, seen from
+//! above, with the torso's path coloured by the subpolicy the gating controller chose at
+//! each step (the paper's decomposition), as a still picture (PNG/SVG) or an animated GIF
+//! of the bodies (the ant's legs, the point mass) walking the maze.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::maze::{draw_maze_on, maze_figure_size, MazeChart};
+use super::{bundled_font_registered, render, Figure, RenderError};
+use crate::env::Env;
+use crate::maze::Maze;
+use crate::mphrl::Agent;
+use crate::sim::Shape;
+
+/// Colours of subpolicies 1..=12 (Tableau 10, then two more).
+pub const SUBPOLICY_COLORS: [RGBColor; 12] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 64, 0),
+];
+const BODY_COLOR: RGBColor = RGBColor(90, 60, 30);
+
+/// One step of a recorded episode.
+#[derive(Clone, Debug)]
+pub struct TraceStep {
+    /// Torso (or point-mass) position after the step, world frame (m).
+    pub position: [f32; 3],
+    /// The subpolicy that acted (0-based; always 0 for the PPO baseline).
+    pub subpolicy: usize,
+    /// The step's reward.
+    pub reward: f32,
+    /// The bodies after the step, when this step is an animation frame.
+    pub shapes: Option<Vec<Shape>>,
+}
+
+/// An episode of an agent, step by step.
+#[derive(Clone, Debug)]
+pub struct EpisodeTrace {
+    /// Position before the first step, world frame (m).
+    pub start: [f32; 3],
+    /// The steps, in order.
+    pub steps: Vec<TraceStep>,
+    /// Number of subpolicies of the agent (K).
+    pub subpolicies: usize,
+    /// Whether the episode reached the goal.
+    pub success: bool,
+}
+
+impl EpisodeTrace {
+    /// The undiscounted return.
+    pub fn episode_return(&self) -> f32 {
+        self.steps.iter().map(|s| s.reward).sum()
+    }
+
+    /// Fraction of the steps each subpolicy acted (length K).
+    pub fn shares(&self) -> Vec<f32> {
+        let mut n = vec![0.0; self.subpolicies];
+        for s in &self.steps {
+            n[s.subpolicy] += 1.0;
+        }
+        let total = self.steps.len().max(1) as f32;
+        n.iter().map(|c| c / total).collect()
+    }
+}
+
+/// Runs one episode of `agent` (its stochastic policy, as in training) in `env` from the
+/// initial state of `seed`, recording each step; every `frame_every` steps (and at the
+/// last step) the bodies' shapes are kept for an animation (`None`: never).
+pub fn record_episode(
+    agent: &Agent,
+    env: &mut dyn Env,
+    seed: u64,
+    frame_every: Option<usize>,
+) -> EpisodeTrace {
+    let acting = agent.acting();
+    let mut scratch = acting.scratch();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut obs = vec![0.0; env.observation_dim()];
+    let mut action = vec![0.0; env.action_dim()];
+    env.reset(seed, &mut obs);
+    let start = env.shapes().first().map_or([0.0; 3], shape_center);
+    let mut steps = Vec::new();
+    let mut success = false;
+    for t in 0..env.horizon() {
+        let k = acting.act(&obs, || env.labels(), &mut scratch, &mut rng, &mut action);
+        let step = env.step(&action, &mut obs);
+        let end = step.terminated || step.truncated || t + 1 == env.horizon();
+        let frame = frame_every.is_some_and(|n| t % n.max(1) == 0 || end);
+        steps.push(TraceStep {
+            position: step.info.position,
+            subpolicy: k,
+            reward: step.reward,
+            shapes: frame.then(|| env.shapes()),
+        });
+        if end {
+            success = step.info.success;
+            break;
+        }
+    }
+    EpisodeTrace {
+        start,
+        steps,
+        subpolicies: agent.policy.len(),
+        success,
+    }
+}
+
+fn shape_center(s: &Shape) -> [f32; 3] {
+    match *s {
+        Shape::Ball { center, .. } => center,
+        Shape::Capsule { a, b, .. } => [
+            0.5 * (a[0] + b[0]),
+            0.5 * (a[1] + b[1]),
+            0.5 * (a[2] + b[2]),
+        ],
+        Shape::Cuboid { corners } => {
+            let mut c = [0.0; 3];
+            for p in corners {
+                for k in 0..3 {
+                    c[k] += p[k] / 8.0;
+                }
+            }
+            c
+        }
+    }
+}
+
+/// Draws the path of `trace` up to step `upto` (exclusive) on `chart`, each segment in
+/// the colour of the subpolicy that acted.
+fn draw_path<DB: DrawingBackend>(
+    chart: &mut MazeChart<'_, DB>,
+    trace: &EpisodeTrace,
+    upto: usize,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut prev = trace.start;
+    let segments = trace.steps[..upto].iter().map(|s| {
+        let from = prev;
+        prev = s.position;
+        PathElement::new(
+            vec![(from[0], from[1]), (s.position[0], s.position[1])],
+            SUBPOLICY_COLORS[s.subpolicy % SUBPOLICY_COLORS.len()].stroke_width(3),
+        )
+    });
+    chart.draw_series(segments)?;
+    Ok(())
+}
+
+/// The bodies from above: capsules as thick lines, balls as discs, boxes as outlines.
+fn draw_shapes<DB: DrawingBackend>(
+    chart: &mut MazeChart<'_, DB>,
+    shapes: &[Shape],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    // Pixels per metre of the chart (equal on both axes).
+    let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+    let (x1, _) = chart.backend_coord(&(1.0, 0.0));
+    let ppm = (x1 - x0).abs() as f32;
+    let px = |metres: f32| (metres * ppm).round().max(1.0) as u32;
+    let color = BODY_COLOR.mix(0.85);
+    for s in shapes {
+        match *s {
+            Shape::Ball { center, radius } => {
+                chart.draw_series(std::iter::once(Circle::new(
+                    (center[0], center[1]),
+                    px(radius),
+                    color.filled(),
+                )))?;
+            }
+            Shape::Capsule { a, b, radius } => {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(a[0], a[1]), (b[0], b[1])],
+                    color.stroke_width(px(2.0 * radius)),
+                )))?;
+                for end in [a, b] {
+                    chart.draw_series(std::iter::once(Circle::new(
+                        (end[0], end[1]),
+                        px(radius),
+                        color.filled(),
+                    )))?;
+                }
+            }
+            Shape::Cuboid { corners } => {
+                // The top face (z up) from above: corners with +z, in order around the box.
+                let top = [corners[1], corners[3], corners[7], corners[5], corners[1]];
+                chart.draw_series(std::iter::once(PathElement::new(
+                    top.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
+                    color.stroke_width(2),
+                )))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Legend swatches: one per subpolicy with its share of the steps.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut MazeChart<'a, DB>,
+    trace: &EpisodeTrace,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    for (k, share) in trace.shares().into_iter().enumerate() {
+        let c = SUBPOLICY_COLORS[k % SUBPOLICY_COLORS.len()];
+        chart
+            .draw_series(std::iter::empty::<Circle<(f32, f32), u32>>())?
+            .label(format!("subpolicy {} ({:.0} %)", k + 1, 100.0 * share))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+}
+
+/// One picture of an episode: the maze, the path up to step `upto`, the bodies of frame
+/// `shapes` and the legend.
+struct EpisodeFigure<'a> {
+    maze: &'a Maze,
+    trace: &'a EpisodeTrace,
+    upto: usize,
+    shapes: Option<&'a [Shape]>,
+}
+
+/// Height of the caption strip under the maze (pixels).
+const CAPTION_HEIGHT: u32 = 28;
+
+impl Figure for EpisodeFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let (w, h) = maze_figure_size(self.maze);
+        (w, h + CAPTION_HEIGHT)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let (_, h) = area.dim_in_pixel();
+        let (top, bottom) = area.split_vertically(h.saturating_sub(CAPTION_HEIGHT));
+        let mut chart = draw_maze_on(&top, self.maze)?;
+        draw_path(&mut chart, self.trace, self.upto)?;
+        if let Some(shapes) = self.shapes {
+            draw_shapes(&mut chart, shapes)?;
+        }
+        draw_legend(&mut chart, self.trace)?;
+        let (t, n) = (self.upto, self.trace.steps.len());
+        let outcome = match (t == n, self.trace.success) {
+            (false, _) => "",
+            (true, true) => ", goal reached",
+            (true, false) => ", goal not reached",
+        };
+        let caption = format!(
+            "step {t}/{n}, return {:.0}{outcome}",
+            self.trace.steps[..t].iter().map(|s| s.reward).sum::<f32>(),
+        );
+        bottom.fill(&WHITE)?;
+        bottom.draw(&Text::new(
+            caption,
+            (MARGIN_LEFT, 4),
+            ("sans-serif", 16).into_font(),
+        ))
+    }
+}
+
+/// Left margin of the caption (pixels).
+const MARGIN_LEFT: i32 = 12;
+
+/// The decomposition picture: the whole path of `trace` over `maze`, coloured by
+/// subpolicy, with the bodies at the end. PNG or SVG by `out`'s extension.
+pub fn draw_decomposition(
+    maze: &Maze,
+    trace: &EpisodeTrace,
+    out: &Path,
+) -> Result<(), RenderError> {
+    let shapes = trace.steps.last().and_then(|s| s.shapes.as_deref());
+    render(
+        &EpisodeFigure {
+            maze,
+            trace,
+            upto: trace.steps.len(),
+            shapes,
+        },
+        out,
+    )
+}
+
+/// An animated GIF of `trace` over `maze`: one frame per recorded frame of shapes
+/// ([`record_episode`]'s `frame_every`), `delay_ms` apart, then a pause on the last.
+pub fn write_episode_gif(
+    maze: &Maze,
+    trace: &EpisodeTrace,
+    out: &Path,
+    delay_ms: u32,
+) -> Result<(), RenderError> {
+    let file = out.display().to_string();
+    if !bundled_font_registered() {
+        return Err(RenderError::Font { file });
+    }
+    let draw_error = |e: String| RenderError::Draw {
+        file: file.clone(),
+        message: e,
+    };
+    let partial = super::partial_path(out);
+    let size = maze_figure_size(maze);
+    let result = (|| -> Result<(), String> {
+        let area = BitMapBackend::gif(&partial, size, delay_ms)
+            .map_err(|e| e.to_string())?
+            .into_drawing_area();
+        let frames: Vec<usize> = (0..trace.steps.len())
+            .filter(|&t| trace.steps[t].shapes.is_some())
+            .collect();
+        if frames.is_empty() {
+            return Err("the episode recorded no frames (frame_every was none)".into());
+        }
+        let last = *frames.last().expect("not empty");
+        // Hold the last frame for about a second.
+        let hold = (1000 / delay_ms.max(1)).max(1) as usize;
+        for t in frames.into_iter().chain(std::iter::repeat_n(last, hold)) {
+            let figure = EpisodeFigure {
+                maze,
+                trace,
+                upto: t + 1,
+                shapes: trace.steps[t].shapes.as_deref(),
+            };
+            figure.draw(&area).map_err(|e| e.to_string())?;
+            area.present().map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })()
+    .map_err(draw_error)
+    .and_then(|()| {
+        std::fs::rename(&partial, out).map_err(|error| RenderError::Io {
+            file: file.clone(),
+            error,
+        })
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    result
+}
