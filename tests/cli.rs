@@ -234,3 +234,212 @@ fn presets_lists_every_preset_with_a_line() {
         );
     }
 }
+
+/// The executable as the sweep names it (`std::env::current_exe`).
+fn exe() -> String {
+    std::fs::canonicalize(env!("CARGO_BIN_EXE_mphrl"))
+        .unwrap()
+        .display()
+        .to_string()
+}
+
+fn stdout(out: &std::process::Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
+    let grid = |extra: &[&str]| {
+        let base = [
+            "sweep",
+            "point-l-maze-mphrl",
+            "point-l-maze-ppo",
+            "--seeds",
+            "0..2",
+            "--out",
+            "grid",
+            "--max-steps",
+            "5000",
+            "--list",
+        ];
+        stdout(&mphrl(&[&base[..], extra].concat()))
+    };
+    let list = grid(&[]);
+    let exe = exe();
+    let expected: Vec<String> = [
+        ("point-l-maze-mphrl", 0),
+        ("point-l-maze-mphrl", 1),
+        ("point-l-maze-ppo", 0),
+        ("point-l-maze-ppo", 1),
+    ]
+    .iter()
+    .map(|(p, s)| {
+        format!(
+            "{exe} train {p} --seed {s} --out grid/{p}/seed-{s} --resume --quiet --max-steps 5000"
+        )
+    })
+    .collect();
+    assert_eq!(list.lines().collect::<Vec<_>>(), expected);
+    // --jobs gives each run its share of the cores.
+    let with_jobs = stdout(&mphrl(&[
+        "sweep",
+        "quickstart",
+        "--seeds",
+        "3,7",
+        "--jobs",
+        "64",
+        "--list",
+    ]));
+    assert!(
+        with_jobs
+            .lines()
+            .all(|l| l.ends_with("--resume --quiet --threads 1")),
+        "{with_jobs}"
+    );
+    // Every run in exactly one of 3 shards.
+    let mut shards: Vec<String> = (0..3)
+        .flat_map(|i| {
+            let shard = format!("{i}/3");
+            grid(&["--shard", &shard])
+                .lines()
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(shards[..2], [expected[0].clone(), expected[3].clone()]);
+    shards.sort();
+    let mut all = expected.clone();
+    all.sort();
+    assert_eq!(shards, all);
+    for (args, message) in [
+        (["--seeds", "3..3", "--shard", "0/1"], "--seeds 3..3"),
+        (["--seeds", "0..2", "--shard", "2/2"], "--shard 2/2"),
+    ] {
+        let out = mphrl(&[&["sweep", "quickstart", "--list"][..], &args[..]].concat());
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains(message));
+    }
+    let out = mphrl(&["sweep", "no-such-preset", "--seeds", "0..2", "--list"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-preset"));
+}
+
+#[test]
+fn sweep_runs_resumes_skips_and_reports() {
+    let root = scratch("sweep");
+    let _ = std::fs::remove_dir_all(&root);
+    let r = root.to_str().unwrap();
+    let sweep = |max_steps: &str| {
+        mphrl(&[
+            "sweep",
+            "point-l-maze-mphrl",
+            "--seeds",
+            "0..2",
+            "--jobs",
+            "2",
+            "--out",
+            r,
+            "--max-steps",
+            max_steps,
+        ])
+    };
+    let text = stdout(&sweep("4096"));
+    for s in 0..2 {
+        let dir = root.join(format!("point-l-maze-mphrl/seed-{s}"));
+        assert!(
+            text.contains(&format!(
+                "started  point-l-maze-mphrl seed {s} (log: {}/train.log)",
+                dir.display()
+            )),
+            "{text}"
+        );
+        assert!(
+            text.contains(&format!(
+                "ended    point-l-maze-mphrl seed {s}: stopped at 4096 steps"
+            )),
+            "{text}"
+        );
+        let log = std::fs::read_to_string(dir.join("train.log")).unwrap();
+        assert!(
+            log.contains("--threads 1") && log.contains("stopped at 4096"),
+            "{log}"
+        );
+    }
+    // A rerun continues each run from its checkpoint.
+    stdout(&sweep("8192"));
+    let metrics = root.join("point-l-maze-mphrl/seed-1/metrics.csv");
+    let rows = std::fs::read_to_string(&metrics).unwrap().lines().count();
+    assert_eq!(rows, 1 + 2, "header and 2 iterations of 4096 steps");
+    let config =
+        std::fs::read_to_string(root.join("point-l-maze-mphrl/seed-1/config.toml")).unwrap();
+    assert!(config.contains("seed = 1"), "{config}");
+
+    // The report of the runs in progress.
+    let report_dir = root.join("report");
+    let out = stdout(&mphrl(&[
+        "report",
+        &format!("{r}/point-l-maze-mphrl/seed-0"),
+        &format!("{r}/point-l-maze-mphrl/seed-1"),
+        "--out",
+        report_dir.to_str().unwrap(),
+    ]));
+    assert!(
+        out.contains("(MPHRL, 2 seeds, in progress)")
+            && out.contains("in progress (2 seeds, up to 8192 steps)"),
+        "{out}"
+    );
+    for f in ["table.md", "table.csv", "curves.svg", "curves.png"] {
+        assert!(report_dir.join(f).exists(), "{f}");
+    }
+
+    // A finished run is skipped; a run that fails is named and the exit status says so.
+    let done = root.join("point-l-maze-mphrl/seed-0");
+    std::fs::write(
+        done.join("tasks.csv"),
+        "task,name,timesteps,solved\n0,L-Maze,8192,true\n",
+    )
+    .unwrap();
+    let log_before = std::fs::read_to_string(done.join("train.log")).unwrap();
+    let broken = root.join("point-l-maze-mphrl/seed-1/checkpoint.bin");
+    std::fs::remove_file(&broken).unwrap();
+    let out = sweep("12288");
+    assert!(!out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("ended    point-l-maze-mphrl seed 0: finished already, skipped"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ended    point-l-maze-mphrl seed 1: FAILED"),
+        "{text}"
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("1 run(s) failed: point-l-maze-mphrl seed 1"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(done.join("train.log")).unwrap(),
+        log_before
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn report_names_a_malformed_file() {
+    let dir = scratch("not-a-run");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = mphrl(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        scratch("r").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("not-a-run: not a run directory"), "{err}");
+}

@@ -92,6 +92,41 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Runs presets (or configuration files) × seeds, each in OUT/NAME/seed-S, resuming
+    /// interrupted runs and skipping finished ones; or prints their commands (--list).
+    Sweep {
+        /// Preset names (see `mphrl presets`) or configuration files (TOML).
+        #[arg(required = true)]
+        what: Vec<String>,
+        /// Seeds: a half-open range `A..B` (0..5 is 5 seeds) or a list `0,3,7`.
+        #[arg(long)]
+        seeds: String,
+        /// Runs at once; each gets --threads max(1, cores / JOBS).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Root of the run directories.
+        #[arg(long, default_value = "runs")]
+        out: PathBuf,
+        /// Print one `mphrl train` command per run instead of running them (for GNU parallel, Slurm).
+        #[arg(long)]
+        list: bool,
+        /// Only the I-th of N parts (I 0-based): the runs i with i % N == I.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Stop each run after this many environment steps in all (a rerun continues it).
+        #[arg(long)]
+        max_steps: Option<u64>,
+    },
+    /// Tables (Markdown, CSV), learning curves (SVG, PNG) and the MPHRL / PPO ratio of
+    /// timesteps from run directories, grouped by preset.
+    Report {
+        /// Run directories (of one taskset).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Lists the presets, one line each.
     Presets,
     /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
@@ -149,6 +184,8 @@ fn main() {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
         )
         .with_writer(std::io::stderr)
+        // Colour codes only on a terminal, not in log files (sweep logs, batch jobs).
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {e:#}");
@@ -250,6 +287,25 @@ fn run(cli: Cli) -> Result<()> {
             steps,
             seed,
         } => learn_primitives(&world, &out, steps, seed),
+        Command::Sweep {
+            what,
+            seeds,
+            jobs,
+            out,
+            list,
+            shard,
+            max_steps,
+        } => sweep(&what, &seeds, jobs, &out, list, shard.as_deref(), max_steps),
+        Command::Report { runs, out } => {
+            let report = mphrl::experiment::report::Report::load(&runs)?;
+            report.write(&out)?;
+            print!("{}", report.markdown());
+            println!(
+                "wrote table.md, table.csv, curves.svg and curves.png in {}",
+                out.display()
+            );
+            Ok(())
+        }
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
                 println!("{:<22} {}", p.name, p.description);
@@ -325,6 +381,61 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
     }
     Learned { nets }.save(out)?;
     println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// `mphrl sweep`.
+fn sweep(
+    what: &[String],
+    seeds: &str,
+    jobs: Option<usize>,
+    out: &Path,
+    list: bool,
+    shard: Option<&str>,
+    max_steps: Option<u64>,
+) -> Result<()> {
+    use mphrl::experiment::sweep::{self, Event, Outcome, Shard, SweepOptions};
+    if jobs == Some(0) {
+        bail!("--jobs 0: expected at least 1");
+    }
+    let seeds = sweep::parse_seeds(seeds)?;
+    let mut runs = sweep::plan(what, &seeds, out)?;
+    if let Some(s) = shard {
+        runs = s.parse::<Shard>()?.select(runs);
+    }
+    let options = SweepOptions {
+        max_steps,
+        threads: jobs.map(sweep::threads_per_job),
+    };
+    let exe = std::env::current_exe().context("cannot find the mphrl executable")?;
+    if list {
+        for r in &runs {
+            println!("{}", sweep::shell_command(&exe, &r.train_args(&options)));
+        }
+        return Ok(());
+    }
+    let name = |i: usize| format!("{} seed {}", runs[i].name, runs[i].seed);
+    println!(
+        "sweep: {} run(s), {} at a time",
+        runs.len(),
+        jobs.unwrap_or(1)
+    );
+    let outcomes = sweep::run(&exe, &runs, &options, jobs.unwrap_or(1), |e| match e {
+        Event::Started { index, log } => {
+            println!("started  {} (log: {})", name(*index), log.display())
+        }
+        Event::Ended { index, outcome } => println!("ended    {}: {outcome}", name(*index)),
+    });
+    let failed: Vec<String> = outcomes
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| matches!(o, Outcome::Failed { .. }))
+        .map(|(i, _)| format!("{} ({})", name(i), runs[i].log_path().display()))
+        .collect();
+    if !failed.is_empty() {
+        bail!("{} run(s) failed: {}", failed.len(), failed.join(", "));
+    }
+    println!("sweep: every run ended; results under {}", out.display());
     Ok(())
 }
 

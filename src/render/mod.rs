@@ -1,6 +1,7 @@
 //! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension, with a
 //! bundled font (DejaVu Sans, `assets/fonts/`) so that no system font or C library is needed.
 
+pub mod curves;
 pub mod maze;
 
 use std::path::{Path, PathBuf};

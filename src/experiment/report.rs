@@ -1,0 +1,548 @@
+//! Reports in the paper's format from run directories: the table of timesteps to reach the
+//! success threshold per task (mean ± std over seeds, N/A where the budget ran out, and
+//! the total), the learning curves of every group over seeds, and the ratio of total
+//! timesteps MPHRL / PPO. Runs are grouped by their configuration's name (the preset).
+
+use std::path::{Path, PathBuf};
+
+use super::results::{CurvePoint, ResultsError, RunResults, RunStatus};
+use crate::io::write_atomic;
+use crate::maze::Maze;
+use crate::mphrl::Method;
+use crate::render::curves::{draw_curves, Band, CurveSeries, LearningCurves, TaskMarks};
+use crate::render::RenderError;
+
+/// A report that cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// No run directory was given.
+    #[error("no run directory given")]
+    NoRuns,
+    /// A run directory cannot be read.
+    #[error(transparent)]
+    Results(#[from] ResultsError),
+    /// Runs of different tasksets cannot share one table.
+    #[error(
+        "{second}: its tasks {second_tasks:?} differ from those of {first} ({first_tasks:?}); \
+         runs of different tasksets cannot share one table: report them separately"
+    )]
+    Tasksets {
+        /// A run directory.
+        first: String,
+        /// Its task files.
+        first_tasks: Vec<PathBuf>,
+        /// A run directory with other tasks.
+        second: String,
+        /// Its task files.
+        second_tasks: Vec<PathBuf>,
+    },
+    /// Two run directories of one group have the same seed.
+    #[error("{first} and {second}: both are seed {seed} of `{group}`; give each run once")]
+    SameSeed {
+        /// The group.
+        group: String,
+        /// The seed.
+        seed: u64,
+        /// A run directory.
+        first: String,
+        /// The other.
+        second: String,
+    },
+    /// An output file could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What failed.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+}
+
+/// The seeds' timesteps for one task (or the whole taskset) of one group.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Cell {
+    /// Timesteps of the seeds that reached the threshold (steps).
+    pub solved: Vec<u64>,
+    /// Seeds whose budget ran out.
+    pub unsolved: usize,
+    /// Steps so far of the seeds still on it (steps).
+    pub running: Vec<u64>,
+    /// Seeds that have not reached it yet.
+    pub pending: usize,
+}
+
+impl Cell {
+    /// Seeds in the group.
+    pub fn seeds(&self) -> usize {
+        self.solved.len() + self.unsolved + self.running.len() + self.pending
+    }
+
+    /// Mean timesteps over the seeds that solved it (steps).
+    pub fn mean(&self) -> Option<f64> {
+        (!self.solved.is_empty())
+            .then(|| self.solved.iter().map(|&t| t as f64).sum::<f64>() / self.solved.len() as f64)
+    }
+
+    /// Population standard deviation over the seeds that solved it (steps).
+    pub fn std(&self) -> Option<f64> {
+        let mean = self.mean()?;
+        let var = self
+            .solved
+            .iter()
+            .map(|&t| (t as f64 - mean).powi(2))
+            .sum::<f64>()
+            / self.solved.len() as f64;
+        Some(var.sqrt())
+    }
+
+    /// The table entry, timesteps divided by `scale`.
+    pub fn text(&self, scale: f64) -> String {
+        let n = self.seeds();
+        let of = |k: usize| {
+            if k < n {
+                format!(" ({k}/{n} seeds)")
+            } else {
+                String::new()
+            }
+        };
+        let mut text = match (self.mean(), self.std()) {
+            (Some(m), Some(s)) => format!(
+                "{:.1} ± {:.1}{}",
+                m / scale,
+                s / scale,
+                of(self.solved.len())
+            ),
+            _ if self.unsolved > 0 => format!("N/A{}", of(self.unsolved)),
+            _ => String::new(),
+        };
+        if let Some(&most) = self.running.iter().max() {
+            let running = match self.running.len() {
+                1 => format!("in progress ({most} steps)"),
+                r => format!("in progress ({r} seeds, up to {most} steps)"),
+            };
+            text = if text.is_empty() {
+                running
+            } else {
+                format!("{text}, {running}")
+            };
+        }
+        if text.is_empty() {
+            "not reached".into()
+        } else {
+            text
+        }
+    }
+}
+
+/// The runs of one configuration name.
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// The configuration's name (the preset).
+    pub name: String,
+    /// MPHRL or PPO.
+    pub method: Method,
+    /// Its runs, in the order given.
+    pub runs: Vec<RunResults>,
+}
+
+impl Group {
+    /// Whether some run has not finished.
+    pub fn in_progress(&self) -> bool {
+        self.runs.iter().any(|r| r.status() != RunStatus::Finished)
+    }
+
+    /// The cell of task `task` (0-based).
+    pub fn task_cell(&self, task: usize) -> Cell {
+        let mut cell = Cell::default();
+        for r in &self.runs {
+            match (r.tasks.get(task), r.status()) {
+                (Some(t), _) if t.solved => cell.solved.push(t.timesteps),
+                (Some(_), _) => cell.unsolved += 1,
+                (
+                    None,
+                    RunStatus::InProgress {
+                        task: now,
+                        task_timesteps,
+                    },
+                ) if now == task => cell.running.push(task_timesteps),
+                (None, _) => cell.pending += 1,
+            }
+        }
+        cell
+    }
+
+    /// The total: per seed the sum over its tasks, for the seeds that solved every task;
+    /// the seeds still running count with their steps so far.
+    pub fn total_cell(&self) -> Cell {
+        let mut cell = Cell::default();
+        for r in &self.runs {
+            match r.status() {
+                RunStatus::InProgress { .. } => cell.running.push(r.total_timesteps()),
+                RunStatus::Finished if r.tasks.iter().all(|t| t.solved) => {
+                    cell.solved.push(r.tasks.iter().map(|t| t.timesteps).sum())
+                }
+                RunStatus::Finished => cell.unsolved += 1,
+            }
+        }
+        cell
+    }
+
+    /// Mean over seeds of the total timesteps at which each task ended (over the seeds that
+    /// ended it) (steps).
+    pub fn task_ends(&self) -> Vec<f64> {
+        let tasks = self.runs.iter().map(|r| r.tasks.len()).max().unwrap_or(0);
+        (0..tasks)
+            .map(|k| {
+                let ends: Vec<f64> = self
+                    .runs
+                    .iter()
+                    .filter(|r| r.tasks.len() > k)
+                    .map(|r| r.tasks[..=k].iter().map(|t| t.timesteps).sum::<u64>() as f64)
+                    .collect();
+                ends.iter().sum::<f64>() / ends.len() as f64
+            })
+            .collect()
+    }
+
+    fn header(&self) -> String {
+        format!(
+            "{} ({}, {} seed{}{})",
+            self.name,
+            method_name(self.method),
+            self.runs.len(),
+            if self.runs.len() == 1 { "" } else { "s" },
+            if self.in_progress() {
+                ", in progress"
+            } else {
+                ""
+            }
+        )
+    }
+}
+
+fn method_name(m: Method) -> &'static str {
+    match m {
+        Method::Mphrl => "MPHRL",
+        Method::Ppo => "PPO",
+    }
+}
+
+/// The ratio of total timesteps of an MPHRL group to a PPO group on the same tasks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ratio {
+    /// The MPHRL group.
+    pub mphrl: String,
+    /// The PPO group.
+    pub ppo: String,
+    /// Mean total of the MPHRL group / mean total of the PPO group; `None` when a group
+    /// has no total yet (no seed solved every task, or a run is in progress).
+    pub value: Option<f64>,
+}
+
+impl std::fmt::Display for Ratio {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "total timesteps {} / {}: ", self.mphrl, self.ppo)?;
+        match self.value {
+            Some(v) => write!(f, "{v:.3}"),
+            None => write!(
+                f,
+                "N/A (a group has no total: unsolved tasks or runs in progress)"
+            ),
+        }
+    }
+}
+
+/// The maze's name, or its file when it cannot be read from here.
+fn maze_name(file: &Path) -> String {
+    Maze::from_file(file).map_or_else(|_| file.display().to_string(), |m| m.name().to_string())
+}
+
+/// Points of the common timestep grid of the curves.
+const GRID_POINTS: usize = 400;
+
+/// A report over run directories.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The groups, MPHRL groups first, otherwise in the order given.
+    pub groups: Vec<Group>,
+    /// Row labels of the tasks: number and maze name.
+    pub tasks: Vec<String>,
+    /// MPHRL / PPO for each pair of groups of different methods.
+    pub ratios: Vec<Ratio>,
+}
+
+impl Report {
+    /// Groups `runs` by configuration name; all must share one taskset.
+    pub fn new(runs: Vec<RunResults>) -> Result<Self, ReportError> {
+        let first = runs.first().ok_or(ReportError::NoRuns)?.clone();
+        let mut groups: Vec<Group> = Vec::new();
+        for r in runs {
+            if r.task_files != first.task_files {
+                return Err(ReportError::Tasksets {
+                    first: first.dir.display().to_string(),
+                    first_tasks: first.task_files.clone(),
+                    second: r.dir.display().to_string(),
+                    second_tasks: r.task_files.clone(),
+                });
+            }
+            match groups.iter_mut().find(|g| g.name == r.config.name) {
+                Some(g) => {
+                    if let Some(twin) = g.runs.iter().find(|o| o.config.seed == r.config.seed) {
+                        return Err(ReportError::SameSeed {
+                            group: g.name.clone(),
+                            seed: r.config.seed,
+                            first: twin.dir.display().to_string(),
+                            second: r.dir.display().to_string(),
+                        });
+                    }
+                    g.runs.push(r);
+                }
+                None => groups.push(Group {
+                    name: r.config.name.clone(),
+                    method: r.config.agent.method,
+                    runs: vec![r],
+                }),
+            }
+        }
+        groups.sort_by_key(|g| g.method != Method::Mphrl);
+        let tasks = (0..first.task_files.len())
+            .map(|k| {
+                let name = groups
+                    .iter()
+                    .flat_map(|g| &g.runs)
+                    .find_map(|r| r.tasks.get(k).map(|t| t.name.clone()))
+                    .unwrap_or_else(|| maze_name(&first.task_files[k]));
+                format!("{} ({name})", k + 1)
+            })
+            .collect();
+        let mut ratios = Vec::new();
+        for a in groups.iter().filter(|g| g.method == Method::Mphrl) {
+            for b in groups.iter().filter(|g| g.method == Method::Ppo) {
+                let total = |g: &Group| Some(g).filter(|g| !g.in_progress())?.total_cell().mean();
+                ratios.push(Ratio {
+                    mphrl: a.name.clone(),
+                    ppo: b.name.clone(),
+                    value: total(a).zip(total(b)).map(|(x, y)| x / y),
+                });
+            }
+        }
+        Ok(Self {
+            groups,
+            tasks,
+            ratios,
+        })
+    }
+
+    /// Reads every run directory and groups them.
+    pub fn load(dirs: &[PathBuf]) -> Result<Self, ReportError> {
+        let runs = dirs
+            .iter()
+            .map(|d| RunResults::load(d))
+            .collect::<Result<Vec<_>, _>>()?;
+        Self::new(runs)
+    }
+
+    /// The divisor of the table's timesteps: 10^6 as in the paper, 10^3 when every task
+    /// took under a million steps (so that one decimal still tells the tasks apart).
+    pub fn scale(&self) -> f64 {
+        let largest = self
+            .groups
+            .iter()
+            .flat_map(|g| &g.runs)
+            .flat_map(|r| r.tasks.iter().map(|t| t.timesteps))
+            .max()
+            .unwrap_or(0);
+        if largest >= 1_000_000 {
+            1e6
+        } else {
+            1e3
+        }
+    }
+
+    /// The success thresholds of the groups, as percentages, without repeats.
+    fn thresholds(&self) -> String {
+        let mut t: Vec<String> = self
+            .groups
+            .iter()
+            .map(|g| {
+                format!(
+                    "{:.0}%",
+                    100.0 * g.runs[0].config.lifelong.success_threshold
+                )
+            })
+            .collect();
+        t.sort();
+        t.dedup();
+        t.join(", ")
+    }
+
+    /// `table.md`: rows = tasks and Total, columns = groups; notes; the ratios.
+    pub fn markdown(&self) -> String {
+        let scale = self.scale();
+        let unit = if scale == 1e6 { "×10^6" } else { "×10^3" };
+        let mut md = format!(
+            "Timesteps to reach a moving success rate of {} ({unit}), mean ± std over seeds\n\n",
+            self.thresholds()
+        );
+        md += "| Task |";
+        for g in &self.groups {
+            md += &format!(" {} |", g.header());
+        }
+        md += "\n|---|";
+        md += &"---|".repeat(self.groups.len());
+        md += "\n";
+        for (k, label) in self.tasks.iter().enumerate() {
+            md += &format!("| {label} |");
+            for g in &self.groups {
+                md += &format!(" {} |", g.task_cell(k).text(scale));
+            }
+            md += "\n";
+        }
+        md += "| Total |";
+        for g in &self.groups {
+            md += &format!(" {} |", g.total_cell().text(scale));
+        }
+        md += "\n\n";
+        md += "Mean and std (population standard deviation) are over the seeds that reached \
+               the threshold; \"(k/n seeds)\" says how many of the n seeds did when only some \
+               did. N/A: the task's budget ran out before the threshold (in every seed, or in \
+               k of n). Total: per seed the sum over its tasks, for the seeds that solved \
+               every task. \"in progress (N steps)\": a run has not finished that task yet \
+               (N steps so far).\n";
+        if !self.ratios.is_empty() {
+            md += "\n";
+            for r in &self.ratios {
+                md += &format!("Ratio of {r}\n");
+            }
+        }
+        md
+    }
+
+    /// `table.csv`, long format: one row per group and task (and Total), timesteps in steps.
+    pub fn csv(&self) -> String {
+        let mut csv =
+            String::from("group,method,task,mean,std,seeds_solved,seeds,seeds_in_progress\n");
+        let rows = self.groups.iter().flat_map(|g| {
+            (0..self.tasks.len())
+                .map(|k| ((k + 1).to_string(), g.task_cell(k)))
+                .chain(std::iter::once(("Total".to_string(), g.total_cell())))
+                .map(move |(task, c)| (g, task, c))
+        });
+        for (g, task, c) in rows {
+            let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.1}"));
+            csv += &format!(
+                "{},{},{task},{},{},{},{},{}\n",
+                g.name,
+                method_name(g.method),
+                number(c.mean()),
+                number(c.std()),
+                c.solved.len(),
+                c.seeds(),
+                c.running.len()
+            );
+        }
+        csv
+    }
+
+    /// The learning-curve figure: every group resampled on one timestep grid.
+    pub fn curves(&self) -> LearningCurves {
+        let end = self
+            .groups
+            .iter()
+            .flat_map(|g| &g.runs)
+            .map(|r| r.total_timesteps())
+            .max()
+            .unwrap_or(0)
+            .max(1) as f64;
+        let grid: Vec<f64> = (1..=GRID_POINTS)
+            .map(|i| end * i as f64 / GRID_POINTS as f64)
+            .collect();
+        let series = self
+            .groups
+            .iter()
+            .map(|g| CurveSeries {
+                label: g.header(),
+                success: resample(&g.runs, &grid, |p| p.moving_success_rate),
+                mean_return: resample(&g.runs, &grid, |p| p.mean_return),
+                task_ends: if self.tasks.len() > 1 {
+                    g.task_ends()
+                } else {
+                    Vec::new()
+                },
+                marks: match g.method {
+                    Method::Mphrl => TaskMarks::Lines,
+                    Method::Ppo => TaskMarks::Dots,
+                },
+            })
+            .collect();
+        LearningCurves {
+            title: format!("{} task(s): {}", self.tasks.len(), self.groups.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(" vs ")),
+            caption: vec![
+                "Line: mean over seeds; band: min to max over seeds. A seed leaves the mean and the band after its run ends (no extrapolation).".into(),
+                "Task ends (mean total timesteps over the seeds that ended the task): dashed lines for MPHRL groups, dots along the top for PPO groups.".into(),
+            ],
+            series,
+        }
+    }
+
+    /// Writes `table.md`, `table.csv`, `curves.svg` and `curves.png` into `dir` (created if
+    /// needed).
+    pub fn write(&self, dir: &Path) -> Result<(), ReportError> {
+        std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+            file: dir.display().to_string(),
+            source,
+        })?;
+        for (name, text) in [("table.md", self.markdown()), ("table.csv", self.csv())] {
+            let file = dir.join(name);
+            write_atomic(&file, text.as_bytes()).map_err(|source| ReportError::Io {
+                file: file.display().to_string(),
+                source,
+            })?;
+        }
+        let curves = self.curves();
+        for name in ["curves.svg", "curves.png"] {
+            draw_curves(&curves, &dir.join(name))?;
+        }
+        Ok(())
+    }
+}
+
+/// One quantity of `runs` on `grid` (steps): at each grid point, each seed whose curve
+/// covers it (its first iteration at or before, its last at or after) gives its value of
+/// the last iteration at or before the point that has a finite value.
+pub fn resample(runs: &[RunResults], grid: &[f64], value: impl Fn(&CurvePoint) -> f64) -> Band {
+    let mut band = Band {
+        x: grid.to_vec(),
+        ..Band::default()
+    };
+    for &t in grid {
+        let values: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.curve.last().is_some_and(|p| p.timesteps as f64 >= t))
+            .filter_map(|r| {
+                r.curve
+                    .iter()
+                    .take_while(|p| p.timesteps as f64 <= t)
+                    .map(&value)
+                    .filter(|v| v.is_finite())
+                    .last()
+            })
+            .collect();
+        let (mean, lo, hi) = if values.is_empty() {
+            (f64::NAN, f64::NAN, f64::NAN)
+        } else {
+            (
+                values.iter().sum::<f64>() / values.len() as f64,
+                values.iter().copied().fold(f64::INFINITY, f64::min),
+                values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        band.mean.push(mean);
+        band.lo.push(lo);
+        band.hi.push(hi);
+    }
+    band
+}

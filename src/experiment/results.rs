@@ -1,0 +1,241 @@
+//! The results of one run directory as the report and the sweep read them: the resolved
+//! configuration (`config.toml`), the finished tasks (`tasks.csv`) and the learning curve
+//! (`metrics.csv`), and whether the run has finished.
+
+use std::path::{Path, PathBuf};
+
+use super::config::{ConfigError, TrainConfig};
+use crate::lifelong::TaskRecord;
+
+/// A run directory whose results cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ResultsError {
+    /// The directory does not hold a run (no `config.toml`).
+    #[error("{dir}: not a run directory (no config.toml; expected the output of `mphrl train`)")]
+    NotARun {
+        /// The directory.
+        dir: String,
+    },
+    /// `config.toml` cannot be used.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A results file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What failed.
+        source: std::io::Error,
+    },
+    /// A results file is not what `mphrl train` writes.
+    #[error("{file}: line {line}: {message}")]
+    Malformed {
+        /// The file.
+        file: String,
+        /// The 1-based line.
+        line: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+}
+
+/// One iteration of the learning curve (a row of `metrics.csv`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    /// Task index (0-based).
+    pub task: usize,
+    /// Environment steps in the whole run after the iteration (steps).
+    pub timesteps: u64,
+    /// Environment steps in the task after the iteration (steps).
+    pub task_timesteps: u64,
+    /// Moving success rate of the task (fraction in 0..=1).
+    pub moving_success_rate: f64,
+    /// Mean return of the episodes that ended in the iteration (NaN when none ended).
+    pub mean_return: f64,
+}
+
+/// Where a run is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// Every task has ended.
+    Finished,
+    /// The run stopped (or is running) in task `task` (0-based) after `task_timesteps`
+    /// steps of it.
+    InProgress {
+        /// The current task.
+        task: usize,
+        /// Steps taken in it so far (steps).
+        task_timesteps: u64,
+    },
+}
+
+/// What a run directory holds.
+#[derive(Clone, Debug)]
+pub struct RunResults {
+    /// The directory.
+    pub dir: PathBuf,
+    /// The run's resolved configuration.
+    pub config: TrainConfig,
+    /// The task files (`env.tasks`), in order.
+    pub task_files: Vec<PathBuf>,
+    /// The finished tasks, in order.
+    pub tasks: Vec<TaskRecord>,
+    /// The learning curve, one point per iteration.
+    pub curve: Vec<CurvePoint>,
+}
+
+impl RunResults {
+    /// Reads the run in `dir`. A run that has not written `metrics.csv` or `tasks.csv` yet
+    /// has an empty curve or no finished task.
+    pub fn load(dir: &Path) -> Result<Self, ResultsError> {
+        let config_path = dir.join("config.toml");
+        if !config_path.is_file() {
+            return Err(ResultsError::NotARun {
+                dir: dir.display().to_string(),
+            });
+        }
+        let config = TrainConfig::from_file(&config_path)?;
+        let task_files = config.env.tasks().to_vec();
+        let tasks = match read_optional(&dir.join("tasks.csv"))? {
+            Some(text) => parse_tasks(&text, &dir.join("tasks.csv"))?,
+            None => Vec::new(),
+        };
+        let curve = match read_optional(&dir.join("metrics.csv"))? {
+            Some(text) => parse_metrics(&text, &dir.join("metrics.csv"))?,
+            None => Vec::new(),
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            config,
+            task_files,
+            tasks,
+            curve,
+        })
+    }
+
+    /// Whether the run has finished, or where it is.
+    pub fn status(&self) -> RunStatus {
+        let task = self.tasks.len();
+        if task >= self.task_files.len() {
+            return RunStatus::Finished;
+        }
+        let task_timesteps = self
+            .curve
+            .last()
+            .filter(|p| p.task == task)
+            .map_or(0, |p| p.task_timesteps);
+        RunStatus::InProgress {
+            task,
+            task_timesteps,
+        }
+    }
+
+    /// Environment steps of the whole run so far (steps).
+    pub fn total_timesteps(&self) -> u64 {
+        self.curve.last().map_or(0, |p| p.timesteps)
+    }
+}
+
+fn read_optional(path: &Path) -> Result<Option<String>, ResultsError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(Some(text)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(source) => Err(ResultsError::Io {
+            file: path.display().to_string(),
+            source,
+        }),
+    }
+}
+
+/// Rows of a CSV file with a header naming at least `columns`; each row as the values of
+/// `columns`, in that order, with its 1-based line number.
+fn columns<'t>(
+    text: &'t str,
+    path: &Path,
+    columns: &[&str],
+) -> Result<Vec<(usize, Vec<&'t str>)>, ResultsError> {
+    let malformed = |line: usize, message: String| ResultsError::Malformed {
+        file: path.display().to_string(),
+        line,
+        message,
+    };
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let header: Vec<&str> = match lines.next() {
+        Some((_, h)) => h.split(',').collect(),
+        None => return Err(malformed(1, "empty file, expected a header row".into())),
+    };
+    let index: Vec<usize> = columns
+        .iter()
+        .map(|c| {
+            header.iter().position(|h| h == c).ok_or_else(|| {
+                malformed(
+                    1,
+                    format!("no `{c}` column in the header (expected {columns:?})"),
+                )
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    lines
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| {
+            let fields: Vec<&str> = l.split(',').collect();
+            if fields.len() != header.len() {
+                return Err(malformed(
+                    n,
+                    format!("{} fields, the header has {}", fields.len(), header.len()),
+                ));
+            }
+            Ok((n, index.iter().map(|&i| fields[i]).collect()))
+        })
+        .collect()
+}
+
+fn parse<T: std::str::FromStr>(
+    value: &str,
+    path: &Path,
+    line: usize,
+    column: &str,
+    expected: &str,
+) -> Result<T, ResultsError> {
+    value.trim().parse().map_err(|_| ResultsError::Malformed {
+        file: path.display().to_string(),
+        line,
+        message: format!("{column} = `{value}`: expected {expected}"),
+    })
+}
+
+fn parse_tasks(text: &str, path: &Path) -> Result<Vec<TaskRecord>, ResultsError> {
+    columns(text, path, &["task", "name", "timesteps", "solved"])?
+        .into_iter()
+        .map(|(n, f)| {
+            Ok(TaskRecord {
+                index: parse(f[0], path, n, "task", "a task index")?,
+                name: f[1].to_string(),
+                timesteps: parse(f[2], path, n, "timesteps", "a step count")?,
+                solved: parse(f[3], path, n, "solved", "true or false")?,
+            })
+        })
+        .collect()
+}
+
+fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsError> {
+    let names = [
+        "task",
+        "timesteps",
+        "task_timesteps",
+        "moving_success_rate",
+        "mean_return",
+    ];
+    columns(text, path, &names)?
+        .into_iter()
+        .map(|(n, f)| {
+            Ok(CurvePoint {
+                task: parse(f[0], path, n, names[0], "a task index")?,
+                timesteps: parse(f[1], path, n, names[1], "a step count")?,
+                task_timesteps: parse(f[2], path, n, names[2], "a step count")?,
+                moving_success_rate: parse(f[3], path, n, names[3], "a number")?,
+                mean_return: parse(f[4], path, n, names[4], "a number or NaN")?,
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,494 @@
+//! Sweeps: a grid of presets (or configuration files) × seeds, one `mphrl train` run
+//! each in `OUT/NAME/seed-S`. The command line of a run is built in one place
+//! ([`SweepRun::train_args`]): `mphrl sweep --list` prints it, and `mphrl sweep` runs
+//! exactly it as a child process, so a grid can equally be spread over machines by an
+//! existing scheduler (a Slurm job array, GNU parallel) or run here `--jobs` at a time.
+//! Every command carries `--resume`: a rerun continues interrupted runs and skips
+//! finished ones.
+
+use std::fs::OpenOptions;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::str::FromStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+
+use super::config::{ConfigError, TrainConfig};
+use super::presets;
+use super::results::{RunResults, RunStatus};
+
+/// A sweep that cannot be planned or run.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// `--seeds` is not a range or a list.
+    #[error("--seeds {text}: {message}")]
+    Seeds {
+        /// The argument.
+        text: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// `--shard` is not `I/N` with `I < N`.
+    #[error("--shard {text}: expected I/N with 0 <= I < N (I is 0-based), e.g. 0/10")]
+    Shard {
+        /// The argument.
+        text: String,
+    },
+    /// Neither a preset nor a configuration file.
+    #[error("{what}: neither a preset (see `mphrl presets`) nor a configuration file")]
+    Unknown {
+        /// The argument.
+        what: String,
+    },
+    /// A configuration file that cannot be used.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Two entries of the grid have the same name, so their runs would share directories.
+    #[error("{first} and {second}: both are named `{name}`; their runs would share {dir}")]
+    SameName {
+        /// The shared name.
+        name: String,
+        /// The first entry.
+        first: String,
+        /// The second entry.
+        second: String,
+        /// The shared directory.
+        dir: String,
+    },
+    /// A run's directory or log could not be written, or the child could not start.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file or program.
+        file: String,
+        /// What failed.
+        source: std::io::Error,
+    },
+}
+
+/// Parses `--seeds`: a half-open range `A..B` (so `0..5` is 5 seeds) or a comma list
+/// `0,3,7`. Returns the seeds in order, without repeats.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, SweepError> {
+    let bad = |message: &str| SweepError::Seeds {
+        text: text.to_string(),
+        message: message.to_string(),
+    };
+    let number = |s: &str| {
+        s.trim()
+            .parse::<u64>()
+            .map_err(|_| bad("expected a range A..B or a list 0,3,7 of non-negative integers"))
+    };
+    let seeds: Vec<u64> = match text.split_once("..") {
+        Some((a, b)) => {
+            let (a, b) = (number(a)?, number(b)?);
+            if a >= b {
+                return Err(bad("an empty range (A..B is half-open: B > A)"));
+            }
+            (a..b).collect()
+        }
+        None => text.split(',').map(number).collect::<Result<_, _>>()?,
+    };
+    let mut seen = std::collections::HashSet::new();
+    if let Some(s) = seeds.iter().find(|s| !seen.insert(**s)) {
+        return Err(bad(&format!("seed {s} is given twice")));
+    }
+    Ok(seeds)
+}
+
+/// `--shard I/N`: the `I`-th (0-based) of `N` parts of a grid: the runs `i` with
+/// `i % N == I` (so `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT` fits a job array
+/// `--array=0-(N-1)`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Which part (0-based).
+    pub index: usize,
+    /// How many parts.
+    pub count: usize,
+}
+
+impl FromStr for Shard {
+    type Err = SweepError;
+
+    fn from_str(text: &str) -> Result<Self, SweepError> {
+        let bad = || SweepError::Shard {
+            text: text.to_string(),
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl Shard {
+    /// The runs of this part, in grid order.
+    pub fn select(&self, runs: Vec<SweepRun>) -> Vec<SweepRun> {
+        runs.into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % self.count == self.index)
+            .map(|(_, r)| r)
+            .collect()
+    }
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepRun {
+    /// The preset name or configuration file, as `mphrl train` takes it.
+    pub what: String,
+    /// The configuration's name (the preset's name).
+    pub name: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// The run directory, `OUT/NAME/seed-S`.
+    pub dir: PathBuf,
+}
+
+/// What every run of a sweep is given.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// `--max-steps` of each run (it stops there and can be resumed).
+    pub max_steps: Option<u64>,
+    /// `--threads` of each run (default: the run's own, every core).
+    pub threads: Option<usize>,
+}
+
+impl SweepRun {
+    /// The arguments of the run's `mphrl train` command (after the program).
+    pub fn train_args(&self, options: &SweepOptions) -> Vec<String> {
+        let mut args = vec![
+            "train".to_string(),
+            self.what.clone(),
+            "--seed".into(),
+            self.seed.to_string(),
+            "--out".into(),
+            self.dir.display().to_string(),
+            "--resume".into(),
+            "--quiet".into(),
+        ];
+        if let Some(m) = options.max_steps {
+            args.extend(["--max-steps".into(), m.to_string()]);
+        }
+        if let Some(t) = options.threads {
+            args.extend(["--threads".into(), t.to_string()]);
+        }
+        args
+    }
+
+    /// Where the run's output goes when the sweep runs it.
+    pub fn log_path(&self) -> PathBuf {
+        self.dir.join("train.log")
+    }
+
+    /// Whether the run directory holds a finished run.
+    pub fn finished(&self) -> bool {
+        RunResults::load(&self.dir).is_ok_and(|r| r.status() == RunStatus::Finished)
+    }
+}
+
+/// The grid: every entry of `what` (preset names or configuration files) × every seed, in
+/// that order (entry-major), with directories under `out`.
+pub fn plan(what: &[String], seeds: &[u64], out: &Path) -> Result<Vec<SweepRun>, SweepError> {
+    let mut names: Vec<(String, &String)> = Vec::new();
+    for w in what {
+        let name = match presets::preset(w) {
+            Some(c) => c.name,
+            None if Path::new(w).is_file() => TrainConfig::from_file(Path::new(w))?.name,
+            None => return Err(SweepError::Unknown { what: w.clone() }),
+        };
+        if let Some((_, first)) = names.iter().find(|(n, _)| *n == name) {
+            return Err(SweepError::SameName {
+                dir: out.join(&name).display().to_string(),
+                name,
+                first: (*first).clone(),
+                second: w.clone(),
+            });
+        }
+        names.push((name, w));
+    }
+    Ok(names
+        .iter()
+        .flat_map(|(name, w)| {
+            seeds.iter().map(move |&seed| SweepRun {
+                what: (*w).clone(),
+                name: name.clone(),
+                seed,
+                dir: out.join(name).join(format!("seed-{seed}")),
+            })
+        })
+        .collect())
+}
+
+/// Threads per run when `jobs` runs share the machine: max(1, cores / jobs).
+pub fn threads_per_job(jobs: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (cores / jobs.max(1)).max(1)
+}
+
+/// A command line for a POSIX shell: words with characters the shell treats specially are
+/// single-quoted.
+pub fn shell_command(program: &Path, args: &[String]) -> String {
+    let quote = |w: &str| {
+        let plain = !w.is_empty()
+            && w.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));
+        if plain {
+            w.to_string()
+        } else {
+            format!("'{}'", w.replace('\'', r"'\''"))
+        }
+    };
+    std::iter::once(program.display().to_string().as_str())
+        .chain(args.iter().map(String::as_str))
+        .map(quote)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// How a run of the sweep ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// It had finished before the sweep started; not run again.
+    Skipped,
+    /// Every task has ended: `solved` of `tasks` reached the threshold, in `timesteps`
+    /// steps in all.
+    Done {
+        /// Tasks solved.
+        solved: usize,
+        /// Tasks in the run.
+        tasks: usize,
+        /// Steps of the whole run (steps).
+        timesteps: u64,
+    },
+    /// It stopped at `--max-steps` after `timesteps` steps; a rerun continues it.
+    Stopped {
+        /// Steps of the whole run so far (steps).
+        timesteps: u64,
+    },
+    /// The child failed (its exit status, or why it could not run).
+    Failed {
+        /// What happened.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::Skipped => write!(f, "finished already, skipped"),
+            Outcome::Done {
+                solved,
+                tasks,
+                timesteps,
+            } => write!(
+                f,
+                "done: {solved}/{tasks} tasks solved in {timesteps} steps"
+            ),
+            Outcome::Stopped { timesteps } => write!(
+                f,
+                "stopped at {timesteps} steps (--max-steps); rerun the sweep to continue"
+            ),
+            Outcome::Failed { message } => write!(f, "FAILED: {message}"),
+        }
+    }
+}
+
+/// What the sweep reports as it goes.
+#[derive(Clone, Debug)]
+pub enum Event {
+    /// Run `index` (into the runs given) started; its output goes to `log`.
+    Started {
+        /// Index into the runs.
+        index: usize,
+        /// Its log file.
+        log: PathBuf,
+    },
+    /// Run `index` ended (or was skipped).
+    Ended {
+        /// Index into the runs.
+        index: usize,
+        /// How.
+        outcome: Outcome,
+    },
+}
+
+/// Runs `runs` as child processes of `program` (the `mphrl` executable), `jobs` at a time,
+/// each with [`SweepRun::train_args`] and its stdout and stderr appended to
+/// [`SweepRun::log_path`]. Finished runs are skipped. `on_event` sees every start and end,
+/// in the order they happen; returns the outcome of every run, in the order of `runs`.
+pub fn run(
+    program: &Path,
+    runs: &[SweepRun],
+    options: &SweepOptions,
+    jobs: usize,
+    mut on_event: impl FnMut(&Event),
+) -> Vec<Outcome> {
+    let mut outcomes = vec![Outcome::Skipped; runs.len()];
+    let next = AtomicUsize::new(0);
+    let (send, receive) = mpsc::channel::<Event>();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.max(1).min(runs.len()) {
+            let send = send.clone();
+            let next = &next;
+            scope.spawn(move || loop {
+                let index = next.fetch_add(1, Ordering::Relaxed);
+                let Some(r) = runs.get(index) else { break };
+                let outcome = if r.finished() {
+                    Outcome::Skipped
+                } else {
+                    // The receiver lives until every worker has ended.
+                    let _ = send.send(Event::Started {
+                        index,
+                        log: r.log_path(),
+                    });
+                    run_one(program, r, options)
+                };
+                let _ = send.send(Event::Ended { index, outcome });
+            });
+        }
+        drop(send);
+        for event in receive {
+            if let Event::Ended { index, outcome } = &event {
+                outcomes[*index] = outcome.clone();
+            }
+            on_event(&event);
+        }
+    });
+    outcomes
+}
+
+/// Runs one child to its end.
+fn run_one(program: &Path, r: &SweepRun, options: &SweepOptions) -> Outcome {
+    let args = r.train_args(options);
+    let log_path = r.log_path();
+    let spawned = std::fs::create_dir_all(&r.dir)
+        .and_then(|()| OpenOptions::new().create(true).append(true).open(&log_path))
+        .and_then(|mut log| {
+            writeln!(log, "$ {}", shell_command(program, &args))?;
+            let err = log.try_clone()?;
+            Command::new(program)
+                .args(&args)
+                .stdin(Stdio::null())
+                .stdout(log)
+                .stderr(err)
+                .status()
+        });
+    match spawned {
+        Err(e) => Outcome::Failed {
+            message: format!("{}: {e}", log_path.display()),
+        },
+        Ok(status) if !status.success() => Outcome::Failed {
+            message: format!("{status}; see {}", log_path.display()),
+        },
+        Ok(_) => match RunResults::load(&r.dir) {
+            Err(e) => Outcome::Failed {
+                message: format!("exited normally, but its results cannot be read: {e}"),
+            },
+            Ok(results) => match results.status() {
+                RunStatus::Finished => Outcome::Done {
+                    solved: results.tasks.iter().filter(|t| t.solved).count(),
+                    tasks: results.task_files.len(),
+                    timesteps: results.total_timesteps(),
+                },
+                RunStatus::InProgress { .. } => Outcome::Stopped {
+                    timesteps: results.total_timesteps(),
+                },
+            },
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_from_ranges_and_lists() {
+        assert_eq!(parse_seeds("0..5").unwrap(), vec![0, 1, 2, 3, 4]);
+        assert_eq!(parse_seeds("3..4").unwrap(), vec![3]);
+        assert_eq!(parse_seeds("0,3,7").unwrap(), vec![0, 3, 7]);
+        assert_eq!(parse_seeds("9").unwrap(), vec![9]);
+        for bad in ["5..5", "6..2", "a..3", "1,,2", "-1", "1,1", ""] {
+            let e = parse_seeds(bad).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("--seeds {bad}:")), "{e}");
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        assert_eq!(
+            "2/10".parse::<Shard>().unwrap(),
+            Shard {
+                index: 2,
+                count: 10
+            }
+        );
+        for bad in ["3/3", "1", "a/2", "1/0", "-1/2"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+        let runs = plan(
+            &["point-l-maze-mphrl".into(), "point-l-maze-ppo".into()],
+            &[0, 1, 2, 3, 4],
+            Path::new("runs"),
+        )
+        .unwrap();
+        assert_eq!(runs.len(), 10);
+        for count in 1..=4 {
+            let mut seen: Vec<SweepRun> = (0..count)
+                .flat_map(|index| Shard { index, count }.select(runs.clone()))
+                .collect();
+            assert_eq!(seen.len(), runs.len(), "{count} shards");
+            seen.sort_by(|a, b| a.dir.cmp(&b.dir));
+            seen.dedup();
+            assert_eq!(seen.len(), runs.len(), "every run in exactly one shard");
+        }
+        let third = Shard { index: 1, count: 3 }.select(runs.clone());
+        assert_eq!(
+            third,
+            vec![runs[1].clone(), runs[4].clone(), runs[7].clone()]
+        );
+    }
+
+    #[test]
+    fn commands_quote_what_the_shell_would_split() {
+        let args = vec!["train".to_string(), "my runs/a b".into(), "it's".into()];
+        assert_eq!(
+            shell_command(Path::new("/bin/mphrl"), &args),
+            r"/bin/mphrl train 'my runs/a b' 'it'\''s'"
+        );
+    }
+
+    #[test]
+    fn plan_names_directories_and_refuses_unknown_or_clashing_entries() {
+        let runs = plan(&["point-l-maze-ppo".into()], &[4], Path::new("out")).unwrap();
+        assert_eq!(runs[0].dir, Path::new("out/point-l-maze-ppo/seed-4"));
+        assert_eq!(
+            runs[0].train_args(&SweepOptions {
+                max_steps: Some(100),
+                threads: Some(2)
+            }),
+            [
+                "train",
+                "point-l-maze-ppo",
+                "--seed",
+                "4",
+                "--out",
+                "out/point-l-maze-ppo/seed-4",
+                "--resume",
+                "--quiet",
+                "--max-steps",
+                "100",
+                "--threads",
+                "2"
+            ]
+        );
+        let e = plan(&["no-such-preset".into()], &[0], Path::new("out")).unwrap_err();
+        assert!(e.to_string().starts_with("no-such-preset: neither"), "{e}");
+        let twice = ["quickstart".to_string(), "quickstart".into()];
+        let e = plan(&twice, &[0], Path::new("out")).unwrap_err();
+        assert!(e.to_string().contains("out/quickstart"), "{e}");
+    }
+}

@@ -1,0 +1,312 @@
+//! Reports on constructed run directories: means and stds computed by hand, N/A and
+//! partial cells, runs in progress, the ratio, the curves, and errors that name the file.
+
+use std::path::{Path, PathBuf};
+
+use mphrl::experiment::presets;
+use mphrl::experiment::report::{resample, Report};
+use mphrl::experiment::results::{RunResults, RunStatus};
+use mphrl::lifelong::METRICS_HEADER;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir()
+        .join(format!("mphrl-report-{}", std::process::id()))
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A run directory of `preset` (3 tasks of the 10-Maze, so runs end early) with the given
+/// finished tasks (timesteps, solved) and, if in progress, the steps of the current task.
+/// The curve has one iteration per 1000 steps; the moving success rate is the task's
+/// fraction of its steps, the return the iteration's total timesteps / 1000.
+fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: Option<u64>) {
+    let mut config = presets::preset(preset).unwrap();
+    config.seed = seed;
+    if let mphrl::experiment::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
+        tasks.truncate(3);
+    }
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("config.toml"), config.to_toml()).unwrap();
+    let mut tasks_csv = String::from("task,name,timesteps,solved\n");
+    let mut metrics = METRICS_HEADER.join(",") + "\n";
+    let mut total = 0;
+    let mut iteration = 0;
+    let phases = tasks
+        .iter()
+        .map(|&(t, _)| t)
+        .chain(running)
+        .enumerate()
+        .collect::<Vec<_>>();
+    for (k, steps) in phases {
+        if let Some(&(t, solved)) = tasks.get(k) {
+            tasks_csv += &format!("{k},10-Maze {:02},{t},{solved}\n", k + 1);
+        }
+        for s in (1000..=steps).step_by(1000) {
+            total += 1000;
+            iteration += 1;
+            let mut row = vec!["0".to_string(); METRICS_HEADER.len()];
+            row[0] = k.to_string();
+            row[1] = iteration.to_string();
+            row[2] = total.to_string();
+            row[3] = s.to_string();
+            row[5] = (s as f64 / steps as f64).to_string();
+            row[6] = if iteration == 1 {
+                "NaN".into()
+            } else {
+                (total as f64 / 1000.0).to_string()
+            };
+            metrics += &(row.join(",") + "\n");
+        }
+    }
+    std::fs::write(dir.join("tasks.csv"), tasks_csv).unwrap();
+    std::fs::write(dir.join("metrics.csv"), metrics).unwrap();
+}
+
+fn load(dirs: &[PathBuf]) -> Report {
+    Report::load(dirs).unwrap()
+}
+
+#[test]
+fn means_stds_totals_and_the_ratio_by_hand() {
+    let root = scratch("complete");
+    let m: Vec<PathBuf> = (0..3).map(|s| root.join(format!("m{s}"))).collect();
+    let p: Vec<PathBuf> = (0..2).map(|s| root.join(format!("p{s}"))).collect();
+    // MPHRL: task 1 takes 1000, 2000, 3000 steps; task 2 4000 in all; task 3 solved once.
+    run_dir(
+        &m[0],
+        "point-10-maze-mphrl",
+        0,
+        &[(1000, true), (4000, true), (2000, true)],
+        None,
+    );
+    run_dir(
+        &m[1],
+        "point-10-maze-mphrl",
+        1,
+        &[(2000, true), (4000, true), (9000, false)],
+        None,
+    );
+    run_dir(
+        &m[2],
+        "point-10-maze-mphrl",
+        2,
+        &[(3000, true), (4000, true), (9000, false)],
+        None,
+    );
+    // PPO: every task solved by both seeds.
+    run_dir(
+        &p[0],
+        "point-10-maze-ppo",
+        0,
+        &[(5000, true), (6000, true), (7000, true)],
+        None,
+    );
+    run_dir(
+        &p[1],
+        "point-10-maze-ppo",
+        1,
+        &[(7000, true), (8000, true), (9000, true)],
+        None,
+    );
+    // PPO listed first: the report still puts MPHRL in the first column.
+    let report = load(&[p.clone(), m.clone()].concat());
+    assert_eq!(report.groups[0].name, "point-10-maze-mphrl");
+    assert_eq!(report.groups[1].name, "point-10-maze-ppo");
+    let (mg, pg) = (&report.groups[0], &report.groups[1]);
+    assert!(!mg.in_progress() && !pg.in_progress());
+
+    let c = mg.task_cell(0);
+    assert_eq!(c.mean(), Some(2000.0));
+    // sqrt(((1000)^2 + 0 + (1000)^2) / 3)
+    assert!((c.std().unwrap() - (2.0e6f64 / 3.0).sqrt()).abs() < 1e-9);
+    assert_eq!(mg.task_cell(1).std(), Some(0.0));
+    let c = mg.task_cell(2);
+    assert_eq!(
+        (c.solved.clone(), c.unsolved, c.seeds()),
+        (vec![2000], 2, 3)
+    );
+    assert_eq!(c.text(1e3), "2.0 ± 0.0 (1/3 seeds)");
+    // Only seed 0 solved every task: 1000 + 4000 + 2000.
+    let t = mg.total_cell();
+    assert_eq!((t.mean(), t.unsolved), (Some(7000.0), 2));
+    assert_eq!(t.text(1e3), "7.0 ± 0.0 (1/3 seeds)");
+    // PPO totals 18000 and 24000: mean 21000, std 3000.
+    let t = pg.total_cell();
+    assert_eq!((t.mean(), t.std()), (Some(21000.0), Some(3000.0)));
+    assert_eq!(report.ratios.len(), 1);
+    assert!((report.ratios[0].value.unwrap() - 7000.0 / 21000.0).abs() < 1e-12);
+    assert_eq!(report.scale(), 1e3);
+
+    let md = report.markdown();
+    assert!(
+        md.contains(
+            "| Task | point-10-maze-mphrl (MPHRL, 3 seeds) | point-10-maze-ppo (PPO, 2 seeds) |"
+        ),
+        "{md}"
+    );
+    assert!(
+        md.contains("| 1 (10-Maze 01) | 2.0 ± 0.8 | 6.0 ± 1.0 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| 3 (10-Maze 03) | 2.0 ± 0.0 (1/3 seeds) | 8.0 ± 1.0 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| Total | 7.0 ± 0.0 (1/3 seeds) | 21.0 ± 3.0 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("point-10-maze-mphrl / point-10-maze-ppo: 0.333"),
+        "{md}"
+    );
+    let csv = report.csv();
+    assert!(csv.starts_with("group,method,task,mean,std,seeds_solved,seeds,seeds_in_progress\n"));
+    assert!(
+        csv.contains("point-10-maze-mphrl,MPHRL,3,2000.0,0.0,1,3,0\n"),
+        "{csv}"
+    );
+    assert!(
+        csv.contains("point-10-maze-ppo,PPO,Total,21000.0,3000.0,2,2,0\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 2 * 4);
+
+    // Task ends: mean cumulative timesteps of the seeds that ended the task.
+    let ends = mg.task_ends();
+    assert_eq!(ends[..2], [2000.0, 6000.0]);
+    assert!((ends[2] - 38000.0 / 3.0).abs() < 1e-9, "{ends:?}");
+    let out = root.join("out");
+    report.write(&out).unwrap();
+    for f in ["table.md", "table.csv", "curves.svg", "curves.png"] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 100, "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("curves.svg")).unwrap();
+    assert!(svg.contains("point-10-maze-ppo (PPO, 2 seeds)") && svg.contains("no extrapolation"));
+}
+
+#[test]
+fn unsolved_everywhere_is_na_and_a_run_in_progress_says_so() {
+    let root = scratch("partial");
+    let a = root.join("a");
+    let b = root.join("b");
+    // Seed 0 ran out of budget on task 1 and is in task 2 (3000 steps so far); seed 1 is
+    // still in task 1 after 5000 steps.
+    run_dir(&a, "point-10-maze-mphrl", 0, &[(9000, false)], Some(3000));
+    run_dir(&b, "point-10-maze-mphrl", 1, &[], Some(5000));
+    let ra = RunResults::load(&a).unwrap();
+    assert_eq!(
+        ra.status(),
+        RunStatus::InProgress {
+            task: 1,
+            task_timesteps: 3000
+        }
+    );
+    assert_eq!(ra.total_timesteps(), 12000);
+    let report = load(&[a.clone(), b.clone()]);
+    let g = &report.groups[0];
+    assert!(g.in_progress());
+    assert_eq!(
+        g.task_cell(0).text(1e3),
+        "N/A (1/2 seeds), in progress (5000 steps)"
+    );
+    assert_eq!(g.task_cell(1).text(1e3), "in progress (3000 steps)");
+    assert_eq!(g.task_cell(2).text(1e3), "not reached");
+    assert_eq!(
+        g.total_cell().text(1e3),
+        "in progress (2 seeds, up to 12000 steps)"
+    );
+    let md = report.markdown();
+    assert!(md.contains("(MPHRL, 2 seeds, in progress)"), "{md}");
+    // A single run in progress alone; every seed unsolved is a plain N/A.
+    run_dir(
+        &a,
+        "point-10-maze-mphrl",
+        0,
+        &[(9000, false), (9000, false), (9000, false)],
+        None,
+    );
+    let report = load(&[a]);
+    let g = &report.groups[0];
+    assert_eq!(g.task_cell(0).text(1e3), "N/A");
+    assert_eq!(g.total_cell().text(1e3), "N/A");
+    assert!(report.ratios.is_empty());
+}
+
+#[test]
+fn curves_hold_a_seed_out_after_its_run_ends() {
+    let root = scratch("curves");
+    let a = root.join("a");
+    let b = root.join("b");
+    run_dir(&a, "point-10-maze-mphrl", 0, &[(2000, true)], Some(2000)); // ends at 4000
+    run_dir(&b, "point-10-maze-mphrl", 1, &[(4000, true)], Some(4000)); // ends at 8000
+    let runs = vec![RunResults::load(&a).unwrap(), RunResults::load(&b).unwrap()];
+    let band = resample(&runs, &[500.0, 1000.0, 2000.0, 4000.0, 6000.0], |p| {
+        p.moving_success_rate
+    });
+    // 500: before every first iteration; 1000: seed a at 0.5, b at 0.25; 2000: a 1.0, b
+    // 0.5; 4000: a (task 2, 2000/2000) 1.0, b 1.0; 6000: a has ended, b alone at 0.5.
+    assert!(band.mean[0].is_nan());
+    assert_eq!(band.mean[1..], [0.375, 0.75, 1.0, 0.5]);
+    assert_eq!(band.lo[1..], [0.25, 0.5, 1.0, 0.5]);
+    assert_eq!(band.hi[1..], [0.5, 1.0, 1.0, 0.5]);
+    // The return is NaN in each run's first iteration: it is skipped, not averaged in.
+    let ret = resample(&runs, &[1000.0, 2000.0], |p| p.mean_return);
+    assert!(ret.mean[0].is_nan());
+    assert_eq!(ret.mean[1], 2.0);
+}
+
+#[test]
+fn bad_inputs_are_named() {
+    let root = scratch("bad");
+    let err = Report::load(&[root.join("nothing")])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("nothing") && err.contains("not a run directory"),
+        "{err}"
+    );
+    assert!(Report::load(&[]).is_err());
+
+    let a = root.join("a");
+    run_dir(&a, "point-10-maze-mphrl", 0, &[(1000, true)], None);
+    let metrics = a.join("metrics.csv");
+    let text = std::fs::read_to_string(&metrics).unwrap();
+    std::fs::write(&metrics, text.replacen(",1000,1000,", ",1000,lots,", 1)).unwrap();
+    let err = Report::load(std::slice::from_ref(&a))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("metrics.csv") && err.contains("line 2") && err.contains("task_timesteps"),
+        "{err}"
+    );
+    std::fs::write(&metrics, "task,timesteps\n0,1\n").unwrap();
+    let err = Report::load(std::slice::from_ref(&a))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("metrics.csv: line 1") && err.contains("task_timesteps"),
+        "{err}"
+    );
+
+    // Another taskset (the L-Maze) cannot share the table; nor can one seed twice.
+    run_dir(&a, "point-10-maze-mphrl", 0, &[(1000, true)], None);
+    let l = root.join("l");
+    let mut config = presets::preset("point-l-maze-ppo").unwrap();
+    config.seed = 0;
+    std::fs::create_dir_all(&l).unwrap();
+    std::fs::write(l.join("config.toml"), config.to_toml()).unwrap();
+    let err = Report::load(&[a.clone(), l.clone()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("different tasksets") && err.contains("l-maze.toml"),
+        "{err}"
+    );
+    let twin = root.join("twin");
+    run_dir(&twin, "point-10-maze-mphrl", 0, &[(1000, true)], None);
+    let err = Report::load(&[a, twin]).unwrap_err().to_string();
+    assert!(err.contains("seed 0") && err.contains("twin"), "{err}");
+}
