@@ -107,9 +107,14 @@ impl RunState {
     /// Whether the run is over: every task has ended, or (with `stop_at_unsolved`) the
     /// last one ran out of budget.
     pub fn finished(&self, tasks: usize, lifelong: &LifelongConfig) -> bool {
-        self.task >= tasks
-            || (lifelong.stop_at_unsolved && self.tasks.last().is_some_and(|t| !t.solved))
+        run_over(&self.tasks, tasks, lifelong)
     }
+}
+
+/// Whether a run whose `ended` tasks are these, of `tasks` in all, is over: every task has
+/// ended, or (with `stop_at_unsolved`) the last one ran out of budget.
+pub fn run_over(ended: &[TaskRecord], tasks: usize, lifelong: &LifelongConfig) -> bool {
+    ended.len() >= tasks || (lifelong.stop_at_unsolved && ended.last().is_some_and(|t| !t.solved))
 }
 
 /// One row of `metrics.csv`.
