@@ -23,6 +23,7 @@
 pub mod bench;
 pub mod env;
 pub mod experiment;
+pub mod expert;
 pub mod io;
 pub mod lifelong;
 pub mod maze;

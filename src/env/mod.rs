@@ -5,6 +5,7 @@
 pub mod ant;
 pub mod ant_maze;
 pub mod point_maze;
+pub mod stacker;
 pub mod trot;
 pub mod vec_env;
 

@@ -8,6 +8,7 @@
 //! [`RobotHandles`]. Units are SI (m, kg, s, rad); Rapier's world frame is z up.
 
 pub mod ant;
+pub mod stacker;
 pub mod urdf;
 
 use std::fmt::Write as _;
@@ -17,8 +18,8 @@ use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 pub use urdf::{
-    ActuatorModel, Collision, Geometry, Inertial, JointKind, JointModel, LinkModel, RobotExtras,
-    RobotModel,
+    ActuatorModel, Collision, CouplingModel, CouplingSpec, Geometry, Inertial, JointKind,
+    JointModel, JointSpring, LinkModel, RobotExtras, RobotModel,
 };
 
 /// Everything that can go wrong loading or inserting a robot. Every message
@@ -333,6 +334,28 @@ pub fn insert(
             mb.damping_mut()[joint.dof] = joint.damping;
             mb.armature_mut()[joint.dof] = joint.armature;
             mb.frictions_mut()[joint.dof] = joint.friction;
+        }
+        let axis = |k: usize| coordinate_index(model.joints[k].kind);
+        for (k, &id) in link_ids.iter().enumerate() {
+            if let Some(spring) = model.joints[k].spring {
+                mb.link_mut(id)
+                    .expect("link of an inserted joint")
+                    .joint
+                    .set_spring(axis(k), spring.stiffness as f32, spring.rest as f32);
+            }
+        }
+        for c in &model.couplings {
+            // Joint coordinates start at 0, where the coupling holds with no offset.
+            mb.add_dof_coupling(MultibodyDofCoupling {
+                link1: link_ids[c.leader],
+                dof1: 0,
+                axis1: axis(c.leader),
+                link2: link_ids[c.follower],
+                dof2: 0,
+                axis2: axis(c.follower),
+                coeff: c.ratio as f32,
+                offset: 0.0,
+            });
         }
     }
 

@@ -7,7 +7,8 @@
 //! What is read: per link its `<inertial>` and `<collision>` elements (`<visual>`
 //! is ignored); per joint its type, `<origin>`, `<parent>`, `<child>`, `<axis>`,
 //! `<limit lower upper effort>` and `<dynamics damping friction>`. What URDF
-//! cannot say (armature, actuator order) comes from the sidecar, [`RobotExtras`].
+//! cannot say (armature, actuator order, joint springs, joint couplings) comes from
+//! the sidecar, [`RobotExtras`].
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -33,6 +34,45 @@ pub struct RobotExtras {
     /// in file order.
     #[serde(default)]
     pub actuators: Option<Vec<String>>,
+    /// Passive joint springs per movable joint name.
+    #[serde(default)]
+    pub springs: BTreeMap<String, JointSpring>,
+    /// Couplings per follower joint name: the follower's coordinate is held at
+    /// `ratio ×` the leader's (MuJoCo's joint or fixed-tendon equality).
+    #[serde(default)]
+    pub couplings: BTreeMap<String, CouplingSpec>,
+}
+
+/// A passive joint spring: generalized force `−stiffness · (q − rest)`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpring {
+    /// Stiffness (N·m/rad, or N/m for prismatic joints).
+    pub stiffness: f64,
+    /// Rest coordinate (rad or m).
+    #[serde(default)]
+    pub rest: f64,
+}
+
+/// A sidecar coupling entry: the follower joint (the table key) moves as `ratio ×` `leader`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    /// The leading joint's name.
+    pub leader: String,
+    /// Follower coordinate per unit of leader coordinate.
+    pub ratio: f64,
+}
+
+/// A holonomic coupling between two movable joints: `q[follower] = ratio · q[leader]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CouplingModel {
+    /// Index of the leading joint in [`RobotModel::joints`].
+    pub leader: usize,
+    /// Index of the following joint in [`RobotModel::joints`].
+    pub follower: usize,
+    /// Follower coordinate per unit of leader coordinate.
+    pub ratio: f64,
 }
 
 impl RobotExtras {
@@ -76,6 +116,8 @@ pub struct RobotModel {
     pub joints: Vec<JointModel>,
     /// The actuators, in action-vector order.
     pub actuators: Vec<ActuatorModel>,
+    /// Joint couplings from the sidecar.
+    pub couplings: Vec<CouplingModel>,
 }
 
 /// One rigid body: a URDF link with the links welded to it by `fixed` joints.
@@ -175,6 +217,8 @@ pub struct JointModel {
     pub friction: f64,
     /// Armature [kg·m² or kg] from the sidecar.
     pub armature: f64,
+    /// Passive spring from the sidecar; `None`: no spring.
+    pub spring: Option<JointSpring>,
 }
 
 /// One actuator: a joint driven by `gear × clip(u, −1, 1)`.
@@ -255,6 +299,50 @@ impl RobotModel {
                 });
             }
             self.joints[i].armature = value;
+        }
+        let invalid = |element: &'static str, name: &str, field: &'static str, got: f64| {
+            RobotError::InvalidValue {
+                file: extras.source.clone(),
+                element,
+                name: name.to_owned(),
+                field,
+                expected: format!("a finite value >= 0, got {got}"),
+            }
+        };
+        for (name, spring) in &extras.springs {
+            let i = self
+                .joint_index(name)
+                .ok_or_else(|| unknown("springs", name))?;
+            if !(spring.stiffness.is_finite() && spring.stiffness >= 0.0) {
+                return Err(invalid("springs", name, "stiffness", spring.stiffness));
+            }
+            if !spring.rest.is_finite() {
+                return Err(invalid("springs", name, "rest", spring.rest));
+            }
+            self.joints[i].spring = Some(*spring);
+        }
+        self.couplings = Vec::with_capacity(extras.couplings.len());
+        for (name, spec) in &extras.couplings {
+            let follower = self
+                .joint_index(name)
+                .ok_or_else(|| unknown("couplings", name))?;
+            let leader = self
+                .joint_index(&spec.leader)
+                .ok_or_else(|| unknown(&format!("couplings.{name}.leader"), &spec.leader))?;
+            if leader == follower || !spec.ratio.is_finite() {
+                return Err(RobotError::InvalidValue {
+                    file: extras.source.clone(),
+                    element: "couplings",
+                    name: name.clone(),
+                    field: "leader, ratio",
+                    expected: "another joint as leader and a finite ratio".to_owned(),
+                });
+            }
+            self.couplings.push(CouplingModel {
+                leader,
+                follower,
+                ratio: spec.ratio,
+            });
         }
         let order: Vec<usize> = match &extras.actuators {
             None => (0..self.joints.len()).collect(),
@@ -519,6 +607,7 @@ impl Builder<'_> {
             links,
             joints,
             actuators: Vec::new(),
+            couplings: Vec::new(),
         })
     }
 
@@ -736,6 +825,7 @@ impl Builder<'_> {
             damping,
             friction,
             armature: 0.0,
+            spring: None,
         })
     }
 }

@@ -47,43 +47,57 @@ impl ContactForces {
             *w = [0.0; 6];
         }
         let p = &world.physics;
-        let inv_dt = 1.0 / p.integration_parameters.dt;
-        for pair in p.narrow_phase.contact_pairs() {
-            let body_of = |c: ColliderHandle| {
-                p.colliders
-                    .get(c)
-                    .and_then(|c| c.parent())
-                    .and_then(|b| self.bodies.iter().position(|&h| h == b))
-            };
-            let (i1, i2) = (body_of(pair.collider1), body_of(pair.collider2));
-            if i1.is_none() && i2.is_none() {
-                continue;
-            }
-            let Some(c1) = p.colliders.get(pair.collider1) else {
-                continue;
-            };
-            let pose1 = *c1.position();
-            for m in pair.solver_manifolds() {
-                for pt in &m.points {
-                    // Normal impulse on collider 1's body over the step: it pushes the body
-                    // along −n (n points from 1 to 2).
-                    let impulse = -m.data.normal * pt.data.impulse;
-                    if impulse == Vector::ZERO {
-                        continue;
-                    }
-                    let f = impulse * inv_dt;
-                    let at = pose1 * pt.local_p1;
-                    let torque = (at - reference).cross(f);
-                    for (idx, sign) in [(i1, 1.0), (i2, -1.0)] {
-                        if let Some(i) = idx {
-                            let w = &mut self.wrenches[i];
-                            for k in 0..3 {
-                                w[k] += sign * torque[k];
-                                w[k + 3] += sign * f[k];
-                            }
-                        }
+        let body_of = |c: ColliderHandle| {
+            p.colliders
+                .get(c)
+                .and_then(|c| c.parent())
+                .and_then(|b| self.bodies.iter().position(|&h| h == b))
+        };
+        let wrenches = &mut self.wrenches;
+        for_each_normal_force(world, |c1, c2, at, f| {
+            let torque = (at - reference).cross(f);
+            for (idx, sign) in [(body_of(c1), 1.0), (body_of(c2), -1.0)] {
+                if let Some(i) = idx {
+                    let w = &mut wrenches[i];
+                    for k in 0..3 {
+                        w[k] += sign * torque[k];
+                        w[k + 3] += sign * f[k];
                     }
                 }
+            }
+        });
+    }
+}
+
+/// Calls `f(collider1, collider2, point, force)` for every contact point the solver used
+/// in the world's last physics step with a non-zero normal impulse: `point` is the contact
+/// point on collider 1 (m, world) and `force` the normal force on collider 1's body (N,
+/// world; the impulse divided by `dt`; collider 2's body gets `−force`).
+pub fn for_each_normal_force(
+    world: &World,
+    mut f: impl FnMut(ColliderHandle, ColliderHandle, Vector, Vector),
+) {
+    let p = &world.physics;
+    let inv_dt = 1.0 / p.integration_parameters.dt;
+    for pair in p.narrow_phase.contact_pairs() {
+        let Some(c1) = p.colliders.get(pair.collider1) else {
+            continue;
+        };
+        let pose1 = *c1.position();
+        for m in pair.solver_manifolds() {
+            for pt in &m.points {
+                // Normal impulse on collider 1's body over the step: it pushes the body
+                // along −n (n points from 1 to 2).
+                let impulse = -m.data.normal * pt.data.impulse;
+                if impulse == Vector::ZERO {
+                    continue;
+                }
+                f(
+                    pair.collider1,
+                    pair.collider2,
+                    pose1 * pt.local_p1,
+                    impulse * inv_dt,
+                );
             }
         }
     }

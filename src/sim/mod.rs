@@ -1,15 +1,20 @@
 //! The physics world: Rapier stepping with joint torques, the floor and maze walls,
-//! lidar ray casts, per-body contact forces and snapshots for cheap resets.
+//! lidar ray casts, per-body contact forces, touch sensors, planar bodies and snapshots
+//! for cheap resets.
 //!
 //! Frames and units: world frame, Z up, SI units (m, kg, s, N, N·m). Nothing here knows
 //! about learning; environments (`crate::env`) drive it.
 
 pub mod contact;
 pub mod lidar;
+pub mod planar;
+pub mod touch;
 pub mod world;
 
-pub use contact::{BodyContactForces, ContactForces};
+pub use contact::{for_each_normal_force, BodyContactForces, ContactForces};
 pub use lidar::{Lidar, LidarConfig, RayFrame};
+pub use planar::{insert_fixed_cuboid, insert_halfspace, insert_planar_box, Surface};
+pub use touch::{read_touch, TouchSensor};
 pub use world::{insert_walls, SimConfig, World, WorldSnapshot};
 
 use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode};
