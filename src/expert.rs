@@ -10,7 +10,10 @@
 
 use std::f32::consts::PI;
 
-use crate::env::stacker::Stacker;
+use crate::env::pick_place::{Drop, PickPlace, PickPlaceConfig, PickPlaceTask};
+use crate::env::stacker::{target_position, Stacker, BOX_HALF, BOX_MASS};
+use crate::env::stage::Stage;
+use crate::env::{Env, Step};
 use crate::robot::stacker::{GRASP_SITE, LINK_LENGTHS, ROOT_POSITION};
 
 /// The hand angle (rad, about −y from +z) that points the hand straight down.
@@ -178,6 +181,245 @@ pub fn gravity_torques(stacker: &Stacker, payload: f32) -> [f32; 4] {
         *t = sum;
     }
     tau
+}
+
+/// Height of the grasp site while travelling between the two sides (m): a held box hangs
+/// 0.03-0.04 m lower, clear of the walls (0.055 m) and of a box on the table (0.044 m), and
+/// inside the carry band of table and stacked targets.
+pub const TRAVEL_HEIGHT: f32 = 0.15;
+/// Grasp-site height above a box centre when the fingers close on it (m): the fingertips are
+/// then level with the box centre, and clear of the table.
+pub const GRASP_HEIGHT: f32 = 0.03;
+/// Speed of the commanded grasp-site path while travelling (m/s).
+pub const SPEED: f32 = 0.5;
+/// Speed of the commanded grasp-site path while going down to a box or a target (m/s).
+pub const SLOW_SPEED: f32 = 0.2;
+/// Height above a box or target centre where the hand settles before going down (m).
+const APPROACH_HEIGHT: f32 = 0.1;
+/// Control steps given to the gripper to close or open.
+pub const GRIP_STEPS: usize = 25;
+/// The grasp-site position where the expert starts from the upright arm (m).
+const HOME: [f32; 2] = [0.0, 0.25];
+/// Control steps of the joint-space move from the start pose to [`HOME`].
+const HOME_STEPS: usize = 60;
+
+/// What the expert is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Joint-space move from the start pose to the hand-down home pose.
+    Home,
+    /// Up to travel height, then above the box.
+    ToBox,
+    /// Settling right above the box.
+    AboveBox,
+    /// Down around the box, fingers open.
+    Descend,
+    /// Closing the fingers.
+    Close,
+    /// Up to travel height with the box.
+    Lift,
+    /// Above the target.
+    Transport,
+    /// Settling right above the target.
+    AboveTarget,
+    /// Down until the box rests on its target.
+    Lower,
+    /// Opening the fingers.
+    Open,
+    /// Up and away from the released box.
+    Retreat,
+}
+
+/// The scripted expert: a state machine over the phases of each drop, commanding a
+/// grasp-site path through [`arm_ik`] and [`JointPd`].
+#[derive(Clone, Debug)]
+pub struct Expert {
+    pd: JointPd,
+    phase: Phase,
+    /// Steps spent in the phase.
+    steps: usize,
+    /// The phase's goal for the grasp site (m).
+    goal: [f32; 2],
+    /// The commanded grasp-site position, moving toward `goal` at [`SPEED`] (m).
+    commanded: [f32; 2],
+    /// Joint angles at the start (for the home move).
+    start: [f32; 4],
+    dt: f32,
+}
+
+impl Expert {
+    /// An expert for `env` in its current (start) state.
+    pub fn new(env: &PickPlace) -> Self {
+        let q = env.stacker().state().q;
+        Self {
+            pd: JointPd::default(),
+            phase: Phase::Home,
+            steps: 0,
+            goal: HOME,
+            commanded: HOME,
+            start: [q[0], q[1], q[2], q[3]],
+            dt: env.config().sim.env_dt(),
+        }
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    fn enter(&mut self, phase: Phase, goal: [f32; 2]) {
+        self.phase = phase;
+        self.steps = 0;
+        self.goal = goal;
+    }
+
+    /// The next phase and its goal once the current one is finished, for drop `drop`.
+    fn next(&mut self, env: &PickPlace, drop: Drop) {
+        let b = env.stacker().box_position(drop.box_index);
+        let t = target_position(drop.slot, drop.level);
+        let g = env.stacker().grasp_site();
+        let (phase, goal) = match self.phase {
+            Phase::Home | Phase::Retreat => (Phase::ToBox, [b[0], TRAVEL_HEIGHT]),
+            Phase::ToBox => (Phase::AboveBox, [b[0], b[1] + APPROACH_HEIGHT]),
+            Phase::AboveBox => (Phase::Descend, [b[0], b[1] + GRASP_HEIGHT]),
+            Phase::Descend => (Phase::Close, self.goal),
+            Phase::Close => (Phase::Lift, [self.goal[0], TRAVEL_HEIGHT]),
+            // A missed grasp (the box stayed behind): open, go up and try again.
+            Phase::Lift if (g[0] - b[0]).hypot(g[1] - b[1]) > 3.0 * BOX_HALF => {
+                (Phase::Open, self.goal)
+            }
+            Phase::Lift => (Phase::Transport, [t[0], TRAVEL_HEIGHT]),
+            Phase::Transport => (Phase::AboveTarget, [t[0], t[1] + APPROACH_HEIGHT]),
+            Phase::AboveTarget => (Phase::Lower, [t[0], t[1] + GRASP_HEIGHT - 0.005]),
+            Phase::Lower => (Phase::Open, self.goal),
+            // Straight up: the drop may already count as done, and `t` be the next one's.
+            Phase::Open => (Phase::Retreat, [self.goal[0], TRAVEL_HEIGHT]),
+        };
+        self.enter(phase, goal);
+    }
+
+    /// Whether the phase is finished.
+    fn finished(&self, env: &PickPlace) -> bool {
+        match self.phase {
+            Phase::Home => self.steps >= HOME_STEPS + 10,
+            Phase::Close | Phase::Open => self.steps >= GRIP_STEPS,
+            // Settle to 3 mm so that the open fingers go down clear of the box and walls.
+            Phase::AboveBox | Phase::AboveTarget => {
+                let g = env.stacker().grasp_site();
+                let close = (g[0] - self.goal[0]).hypot(g[1] - self.goal[1]) < 0.003;
+                self.commanded == self.goal && (close || self.steps > 60)
+            }
+            _ => {
+                let g = env.stacker().grasp_site();
+                let reached = self.commanded == self.goal;
+                let close = (g[0] - self.goal[0]).hypot(g[1] - self.goal[1]) < 0.008;
+                reached && (close || self.steps > 150)
+            }
+        }
+    }
+
+    /// The action (5 values) for the current state of `env`.
+    pub fn act(&mut self, env: &PickPlace) -> [f32; 5] {
+        if let Some(drop) = env.current_drop() {
+            if self.finished(env) {
+                self.next(env, drop);
+            }
+        } else if self.phase != Phase::Retreat {
+            // The task is done: move away from the last box.
+            let g = env.stacker().grasp_site();
+            self.enter(Phase::Retreat, [g[0], TRAVEL_HEIGHT]);
+        }
+        self.steps += 1;
+        let s = env.stacker().state();
+        let holding = matches!(
+            self.phase,
+            Phase::Close | Phase::Lift | Phase::Transport | Phase::AboveTarget | Phase::Lower
+        );
+        let target = if self.phase == Phase::Home {
+            let home = arm_ik(HOME, HAND_DOWN).expect("the home pose is reachable");
+            let f = (self.steps as f32 / HOME_STEPS as f32).min(1.0);
+            std::array::from_fn(|k| self.start[k] + f * (home[k] - self.start[k]))
+        } else {
+            let (dx, dz) = (
+                self.goal[0] - self.commanded[0],
+                self.goal[1] - self.commanded[1],
+            );
+            let d = dx.hypot(dz);
+            let speed = match self.phase {
+                Phase::Descend | Phase::Lower | Phase::AboveBox | Phase::AboveTarget => SLOW_SPEED,
+                _ => SPEED,
+            };
+            let step = speed * self.dt;
+            self.commanded = if d <= step {
+                self.goal
+            } else {
+                [
+                    self.commanded[0] + dx / d * step,
+                    self.commanded[1] + dz / d * step,
+                ]
+            };
+            arm_ik(self.commanded, HAND_DOWN).unwrap_or(self.start)
+        };
+        let payload = if holding { BOX_MASS } else { 0.0 };
+        let ff = gravity_torques(env.stacker(), payload);
+        let u = self.pd.act(&target, &s.q, &s.qd, &ff, self.dt);
+        let grip = if holding { 1.0 } else { -1.0 };
+        [u[0], u[1], u[2], u[3], grip]
+    }
+}
+
+/// The result of an expert run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExpertRun {
+    /// Whether every drop was done within the horizon.
+    pub success: bool,
+    /// Control steps taken (to success, or the horizon).
+    pub steps: usize,
+    /// Sum of rewards.
+    pub episode_return: f32,
+    /// The (drop index, stage) pairs in the order they were first seen.
+    pub stages: Vec<(usize, Stage)>,
+}
+
+/// Runs the expert on `task` from the start state drawn from `seed`; `on_step` sees the
+/// environment after each step, the action and the step.
+pub fn run_expert(
+    task: PickPlaceTask,
+    config: &PickPlaceConfig,
+    seed: u64,
+    mut on_step: impl FnMut(&PickPlace, &[f32; 5], &Step),
+) -> ExpertRun {
+    let mut env = PickPlace::new(task, config.clone());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(seed, &mut obs);
+    let mut expert = Expert::new(&env);
+    let mut run = ExpertRun {
+        success: false,
+        steps: 0,
+        episode_return: 0.0,
+        stages: Vec::new(),
+    };
+    let note = |env: &PickPlace, stages: &mut Vec<(usize, Stage)>| {
+        if let Some(stage) = env.stage() {
+            let key = (env.drops_done(), stage);
+            if !stages.contains(&key) {
+                stages.push(key);
+            }
+        }
+    };
+    note(&env, &mut run.stages);
+    loop {
+        let action = expert.act(&env);
+        let step = env.step(&action, &mut obs);
+        run.steps += 1;
+        run.episode_return += step.reward;
+        note(&env, &mut run.stages);
+        on_step(&env, &action, &step);
+        if step.terminated || step.truncated {
+            run.success = step.info.success;
+            return run;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -73,7 +73,7 @@ impl Default for AntMazeConfig {
 }
 
 const REWARD_TERMS: [&str; 4] = ["progress", "control", "contact", "termination"];
-const SCHEMES: [LabelScheme; 5] = LabelScheme::ALL;
+const SCHEMES: [LabelScheme; 5] = LabelScheme::MAZE;
 /// Number of ant bodies whose contact wrench is observed.
 const CONTACT_BODIES: usize = 9;
 /// How far outside the maze's bounds (or below the floor) the torso may go before the

@@ -4,12 +4,15 @@
 
 pub mod ant;
 pub mod ant_maze;
+pub mod pick_place;
 pub mod point_maze;
 pub mod stacker;
+pub mod stage;
 pub mod trot;
 pub mod vec_env;
 
 pub use ant_maze::{AntMaze, AntMazeConfig};
+pub use pick_place::{PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask};
 pub use point_maze::{PointMaze, PointMazeConfig};
 pub use trot::Trot;
 pub use vec_env::{Actor, ActorState, ActorStep, EpisodeSummary, VecEnv};
@@ -63,11 +66,29 @@ pub enum LabelScheme {
     Extra,
     /// Corridor labels, 0.5/0.5 between the two corridors meeting in a turn square (4).
     CornerConfusion,
+    /// Pick-and-place: current box × its stage, 6 · box + stage (12, the paper's standard set).
+    BoxStage,
+    /// Pick-and-place: the current box (2).
+    Box,
+    /// Pick-and-place: the current box's stage (6).
+    Stage,
 }
 
 impl LabelScheme {
     /// Every scheme, in storage order.
-    pub const ALL: [LabelScheme; 5] = [
+    pub const ALL: [LabelScheme; 8] = [
+        LabelScheme::Corridor,
+        LabelScheme::HorizontalVertical,
+        LabelScheme::Velocity,
+        LabelScheme::Extra,
+        LabelScheme::CornerConfusion,
+        LabelScheme::BoxStage,
+        LabelScheme::Box,
+        LabelScheme::Stage,
+    ];
+
+    /// The schemes of the maze environments.
+    pub const MAZE: [LabelScheme; 5] = [
         LabelScheme::Corridor,
         LabelScheme::HorizontalVertical,
         LabelScheme::Velocity,
@@ -75,12 +96,19 @@ impl LabelScheme {
         LabelScheme::CornerConfusion,
     ];
 
+    /// The schemes of the pick-and-place environment.
+    pub const PICK_PLACE: [LabelScheme; 3] =
+        [LabelScheme::BoxStage, LabelScheme::Box, LabelScheme::Stage];
+
     /// Number of labels (model primitives) of the scheme.
     pub fn num_labels(self) -> usize {
         match self {
             LabelScheme::Corridor | LabelScheme::CornerConfusion => 4,
             LabelScheme::HorizontalVertical | LabelScheme::Velocity => 2,
             LabelScheme::Extra => 5,
+            LabelScheme::BoxStage => 12,
+            LabelScheme::Box => 2,
+            LabelScheme::Stage => 6,
         }
     }
 

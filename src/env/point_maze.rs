@@ -81,7 +81,7 @@ impl Default for PointMazeConfig {
 }
 
 const REWARD_TERMS: [&str; 2] = ["progress", "control"];
-const SCHEMES: [LabelScheme; 5] = LabelScheme::ALL;
+const SCHEMES: [LabelScheme; 5] = LabelScheme::MAZE;
 
 /// The point-mass maze environment.
 pub struct PointMaze {

@@ -12,7 +12,7 @@
 //! | arm root hinge | (0, 0.4) |
 //! | floor (table) | half-space z ≤ 0 |
 //! | dm_control's slopes | half-spaces x + z ≥ −0.4 and z − x ≥ −0.4 (45°, from x = ±0.4) |
-//! | the stack: two short walls | cuboids 0.01 thick, 0.055 tall, centred at x = −0.04 and x = −0.30 |
+//! | the stack: two short walls | cuboids 0.01 thick, 0.055 tall, centred at x = −0.03 and x = −0.31 |
 //! | target slots (between the walls) | x = −0.11 (slot 0), x = −0.23 (slot 1) |
 //! | box starts (other side) | box 0 at x = 0.11, box 1 at x = 0.23, on the table |
 //!
@@ -20,8 +20,8 @@
 //! top of the other box (z = 0.066). Every start and target is within the hand-down reach of
 //! the arm (the grasp site reaches |x| ≤ 0.32 m at table height) with at least 0.09 m to
 //! spare; the walls are lower than a carried box's bottom at the carry height (3 box sizes
-//! above a table target), and 0.065 m from each slot centre, so the open gripper (0.048 m
-//! half-span) fits between them. Targets are marks, not colliders.
+//! above a table target), and their faces are 0.075 m from each slot centre, so the open
+//! gripper (0.048 m half-span) goes down between them with 0.027 m to spare. Targets are marks, not colliders.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +43,7 @@ pub const NUM_BOXES: usize = 2;
 /// Target slot centres x (m).
 pub const SLOT_X: [f32; 2] = [-0.11, -0.23];
 /// Centres x of the two short walls of the stack (m).
-pub const WALL_X: [f32; 2] = [-0.04, -0.30];
+pub const WALL_X: [f32; 2] = [-0.03, -0.31];
 /// Height of the stack's walls (m).
 pub const WALL_HEIGHT: f32 = 0.055;
 /// Half-thickness of the stack's walls along x (m).

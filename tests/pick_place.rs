@@ -1,0 +1,409 @@
+//! The stacker arm and 8-Pickup&Place: the arm's model, boxes at rest and stacked, no
+//! tunnelling, the gripper coupling, stages and rewards in constructed poses, the scripted
+//! expert on every task, the VecEnv, saved states and bad input.
+
+use mphrl::env::pick_place::{check_action, TASKS};
+use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
+use mphrl::env::stage::{potential, Stage};
+use mphrl::env::{
+    Env, Failure, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask, VecEnv,
+};
+use mphrl::expert::{gravity_torques, run_expert, JointPd};
+use mphrl::robot::{self, stacker};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn config() -> PickPlaceConfig {
+    PickPlaceConfig::default()
+}
+
+/// Steps `world` for `steps` control steps holding the arm upright (PD + gravity).
+fn hold_upright(world: &mut Stacker, steps: usize) {
+    let mut pd = JointPd::default();
+    let dt = config().sim.env_dt();
+    for _ in 0..steps {
+        let s = world.state();
+        let ff = gravity_torques(world, 0.0);
+        let u = pd.act(&[0.0; 4], &s.q, &s.qd, &ff, dt);
+        world.step(&[u[0], u[1], u[2], u[3], -1.0]);
+    }
+}
+
+#[test]
+fn arm_model_has_dm_controls_masses_limits_and_extras() {
+    let model = stacker::model().unwrap();
+    assert!(
+        (model.total_mass() - 0.281990).abs() < 2e-6,
+        "{}",
+        model.total_mass()
+    );
+    let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, stacker::JOINTS);
+    let limits = |name: &str| model.joints[model.joint_index(name).unwrap()].limits;
+    assert_eq!(limits("arm_root"), None);
+    for (name, hi) in [("arm_shoulder", 2.7925268032), ("arm_elbow", 2.7925268032)] {
+        let [lo, up] = limits(name).unwrap();
+        assert!((lo + hi).abs() < 1e-9 && (up - hi).abs() < 1e-9);
+    }
+    // [−10°, 60°] and [−40°, 20°].
+    let [lo, hi] = limits("thumb").unwrap();
+    assert!((lo + 10f64.to_radians()).abs() < 1e-9 && (hi - 60f64.to_radians()).abs() < 1e-9);
+    let [lo, hi] = limits("fingertip").unwrap();
+    assert!((lo + 40f64.to_radians()).abs() < 1e-9 && (hi - 20f64.to_radians()).abs() < 1e-9);
+    let gears: Vec<f64> = model.actuators.iter().map(|a| a.gear).collect();
+    assert_eq!(gears, [12.0, 8.0, 4.0, 2.0, 2.0]);
+    let tip = &model.joints[model.joint_index("thumbtip").unwrap()];
+    assert_eq!(tip.spring.map(|s| (s.stiffness, s.rest)), Some((0.01, 0.0)));
+    assert!((tip.damping - 0.01).abs() < 1e-12);
+    assert_eq!(model.couplings.len(), 1);
+    let c = model.couplings[0];
+    assert_eq!(
+        (
+            model.joints[c.leader].name.as_str(),
+            model.joints[c.follower].name.as_str(),
+            c.ratio
+        ),
+        ("thumb", "finger", 1.0)
+    );
+
+    // Inserted: the same mass in Rapier; upright, the grasp site is 0.915 m high.
+    let world = Stacker::new(&config().sim);
+    let rapier_mass = world.robot().total_mass(&world.world().physics.bodies);
+    assert!((rapier_mass - 0.281990).abs() < 1e-5, "{rapier_mass}");
+    let [x, z] = world.grasp_site();
+    assert!(x.abs() < 1e-5 && (z - 0.915).abs() < 1e-5, "{x} {z}");
+    // Open tips at x = ±0.04 of the hand axis, 0.095 m along it.
+    let tips = world.tip_positions();
+    assert!((tips[0][0] - 0.04).abs() < 1e-5 && (tips[1][0] + 0.04).abs() < 1e-5);
+    assert!((tips[0][1] - (0.85 + 0.095)).abs() < 1e-5);
+}
+
+#[test]
+fn thumb_closes_toward_the_centre_and_the_finger_follows_it() {
+    // At thumb = finger = 0.5 rad the tips are at x = ±0.0148 (MuJoCo).
+    let mut world = Stacker::new(&config().sim);
+    let mut s = world.start_state().clone();
+    s.q[4] = 0.5;
+    world.set_state(&s);
+    let tips = world.tip_positions();
+    assert!((tips[0][0] - 0.0148).abs() < 2e-4 && (tips[1][0] + 0.0148).abs() < 2e-4);
+    // Closing in free air: the coupling keeps finger = thumb.
+    world.set_state(&StackerState {
+        q: [0.0; 8],
+        ..world.start_state().clone()
+    });
+    let mut pd = JointPd::default();
+    for _ in 0..40 {
+        let st = world.state();
+        let ff = gravity_torques(&world, 0.0);
+        let u = pd.act(&[0.0; 4], &st.q, &st.qd, &ff, 0.01);
+        world.step(&[u[0], u[1], u[2], u[3], 1.0]);
+        let q = world.state().q;
+        assert!((q[4] - q[6]).abs() < 2e-3, "thumb {} finger {}", q[4], q[6]);
+    }
+    assert!(world.state().q[4] > 0.5, "the grasp closes the thumb");
+}
+
+#[test]
+fn boxes_rest_on_the_table_and_on_each_other() {
+    let mut world = Stacker::new(&config().sim);
+    let mut s = world.start_state().clone();
+    s.boxes[1] = BoxState {
+        position: [s.boxes[0].position[0], 3.0 * BOX_HALF + 0.001],
+        ..BoxState::default()
+    };
+    world.set_state(&s);
+    hold_upright(&mut world, 300);
+    let b = world.state().boxes;
+    let x0 = s.boxes[0].position[0];
+    assert!((b[0].position[1] - BOX_HALF).abs() < 5e-4, "{:?}", b[0]);
+    assert!(
+        (b[1].position[1] - 3.0 * BOX_HALF).abs() < 1e-3,
+        "{:?}",
+        b[1]
+    );
+    for bx in &b {
+        assert!(
+            (bx.position[0] - x0).abs() < 1e-3 && bx.angle.abs() < 1e-2,
+            "{bx:?}"
+        );
+    }
+}
+
+#[test]
+fn a_dropped_box_lands_on_the_other_without_tunnelling() {
+    let mut world = Stacker::new(&config().sim);
+    let mut s = world.start_state().clone();
+    let x = target_position(0, 0)[0];
+    s.boxes[0].position = [x, BOX_HALF];
+    s.boxes[1].position = [x, 0.4];
+    world.set_state(&s);
+    let mut lowest = f32::INFINITY;
+    for _ in 0..150 {
+        hold_upright(&mut world, 1);
+        lowest = lowest.min(world.box_position(1)[1]);
+    }
+    // It never sinks into the box below (centre 2 half-sizes above it) by more than 2 mm.
+    assert!(lowest > 3.0 * BOX_HALF - 0.002, "lowest {lowest}");
+    assert!(world.box_position(0)[1] > BOX_HALF - 5e-4);
+}
+
+#[test]
+fn drops_complete_and_the_reward_is_the_potential_decrease() {
+    let mut env = PickPlace::new(PickPlaceTask::new(0).unwrap(), config());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    // Start: drop 0 (box 0 → slot 0 on the table), hand up: reach above.
+    assert_eq!(env.current_drop(), Some(TASKS[0][0]));
+    assert_eq!(env.stage(), Some(Stage::ReachAbove));
+    let geometry = env.geometry(TASKS[0][0]);
+    let expected = 10.0 * {
+        let b = geometry.box_position;
+        let g = geometry.grasp;
+        (b[0] - g[0]).hypot(b[1] + 4.0 * BOX_HALF - g[1])
+    } + 60.0
+        + 70.0;
+    assert!(
+        (env.potential() - expected).abs() < 1e-4,
+        "{} vs {expected}",
+        env.potential()
+    );
+    assert!((potential(&geometry, Stage::ReachAbove, 1) - expected).abs() < 1e-4);
+
+    // Teleport box 0 onto its target (hand far away): that drop is done, the next is box 1
+    // onto slot 0 on top, in reach-above with 10 × |above(box 1, 4) − grasp| + 60.
+    let mut s = env.stacker().state();
+    s.boxes[0].position = target_position(0, 0);
+    env.stacker_mut().set_state(&s);
+    let before = env.potential();
+    env.update_progress();
+    assert_eq!(env.drops_done(), 1);
+    assert_eq!(env.current_drop(), Some(TASKS[0][1]));
+    let g = env.geometry(TASKS[0][1]);
+    let b = g.box_position;
+    let expected = 10.0 * (b[0] - g.grasp[0]).hypot(b[1] + 4.0 * BOX_HALF - g.grasp[1]) + 60.0;
+    assert!((env.potential() - expected).abs() < 1e-4);
+    assert!(
+        before - env.potential() > 69.0,
+        "a drop is worth 70 minus the cost change"
+    );
+
+    // One step: the reward is exactly the potential's decrease.
+    let before = env.potential();
+    let step = env.step(&[0.1, -0.1, 0.0, 0.0, 0.0], &mut obs);
+    assert!((step.reward - (before - env.potential())).abs() < 1e-5);
+    assert_eq!(step.info.path_distance, env.potential());
+    assert_eq!(step.info.reward_terms[0], step.reward);
+
+    // Box 1 on top of box 0 too, hand away: the task is done.
+    let mut s = env.stacker().state();
+    s.boxes[1].position = target_position(0, 1);
+    env.stacker_mut().set_state(&s);
+    env.update_progress();
+    assert_eq!(env.current_drop(), None);
+    assert_eq!(env.potential(), 0.0);
+}
+
+#[test]
+fn observation_layout_and_labels() {
+    let mut env = PickPlace::new(PickPlaceTask::new(1).unwrap(), config());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(3, &mut obs);
+    let layout = env.observation_layout();
+    assert_eq!(
+        layout.last().map(|r| r.start + r.len),
+        Some(env.observation_dim())
+    );
+    assert_eq!(env.observation_dim(), 81);
+    let range = |name: &str| layout.iter().find(|r| r.name == name).unwrap().range();
+    // sin² + cos² = 1 for every joint.
+    let sc = &obs[range("arm_angles_sin_cos")];
+    for p in sc.chunks(2) {
+        assert!((p[0] * p[0] + p[1] * p[1] - 1.0).abs() < 1e-5);
+    }
+    // Task 1 starts with box 1 → slot 1 on the table: its target, stage and flags.
+    let targets = &obs[range("box_targets")];
+    assert_eq!(&targets[2..4], &target_position(1, 0));
+    assert_eq!(&targets[0..2], &target_position(0, 0), "box 0's next drop");
+    let stages = &obs[range("box_stages")];
+    assert_eq!(
+        stages,
+        &[0., 0., 0., 0., 0., 0., 1., 1., 0., 0., 0., 0., 0., 0.]
+    );
+    assert_eq!(&obs[range("current_box")], &[0.0, 1.0]);
+    let rel = &obs[range("relative_vectors")];
+    let s = env.stacker().state();
+    let g = env.stacker().grasp_site();
+    assert!((rel[6] - (g[0] - s.boxes[1].position[0])).abs() < 1e-6);
+    let labels = env.labels();
+    assert_eq!(labels.hard(LabelScheme::BoxStage), Some(6));
+    assert_eq!(labels.hard(LabelScheme::Box), Some(1));
+    assert_eq!(labels.hard(LabelScheme::Stage), Some(0));
+    assert_eq!(labels.hard(LabelScheme::Corridor), None);
+}
+
+#[test]
+fn the_expert_solves_every_task_passing_every_stage_in_order() {
+    // Seeds 0 and 1 here; `mphrl expert --task N --seed S` for more (80 of 80 succeeded
+    // for seeds 0..10 when this was written).
+    for task in PickPlaceTask::all() {
+        for seed in 0..2 {
+            let mut max_box_z = [0.0f32; 2];
+            let run = run_expert(task, &config(), seed, |env, _, step| {
+                assert!(step.info.failure.is_none());
+                for (m, b) in max_box_z.iter_mut().zip(env.stacker().state().boxes) {
+                    *m = m.max(b.position[1]);
+                }
+            });
+            assert!(run.success, "{} seed {seed}: {run:?}", task.name());
+            assert!(run.steps <= 1536);
+            // The return is the start potential: 60 per stage set plus 70 per later drop.
+            let drops = task.drops().len();
+            assert!(
+                run.episode_return > 60.0 + 70.0 * (drops - 1) as f32,
+                "{} return {}",
+                task.name(),
+                run.episode_return
+            );
+            // The first drop goes through the six stages in order. A later drop may start
+            // mid-way (its box is the one just released, under the hand), and its carry
+            // can go unseen when the box hangs more than 2 box sizes below the grasp site;
+            // each still grasps and drops.
+            for d in 1..drops {
+                for stage in [Stage::Grasp, Stage::Drop] {
+                    assert!(
+                        run.stages.contains(&(d, stage)),
+                        "{} drop {d} {stage:?}",
+                        task.name()
+                    );
+                }
+            }
+            let first: Vec<Stage> = run
+                .stages
+                .iter()
+                .filter(|s| s.0 == 0)
+                .map(|s| s.1)
+                .collect();
+            assert_eq!(first, Stage::ALL, "{}", task.name());
+            // Boxes were lifted, so grasps held.
+            assert!(max_box_z.iter().any(|&z| z > 0.08), "{max_box_z:?}");
+        }
+    }
+}
+
+#[test]
+fn pick_place_runs_in_the_vec_env_independently_of_threads() {
+    let run = |threads: usize| {
+        let envs = (0..2)
+            .map(|k| PickPlace::new(PickPlaceTask::new(k).unwrap(), config()))
+            .collect();
+        let mut v = VecEnv::new(envs, 11).with_threads(threads);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut trace = Vec::new();
+        for _ in 0..50 {
+            let a: Vec<f32> = (0..10).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let steps = v.step(&a).to_vec();
+            trace.extend(steps.iter().map(|s| s.step.reward.to_bits()));
+            trace.extend(
+                v.actors()
+                    .iter()
+                    .flat_map(|a| a.observation())
+                    .map(|x| x.to_bits()),
+            );
+        }
+        trace
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn saved_states_continue_bit_identically() {
+    let mut env = PickPlace::new(PickPlaceTask::new(3).unwrap(), config());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(5, &mut obs);
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let act: Vec<f32> = (0..5).map(|_| rng.random_range(-1.0..1.0)).collect();
+    for _ in 0..30 {
+        env.step(&act, &mut obs);
+    }
+    let saved = env.save_state();
+    let later: Vec<Vec<f32>> = (0..10)
+        .map(|_| {
+            env.step(&act, &mut obs);
+            obs.clone()
+        })
+        .collect();
+    env.reset(99, &mut obs);
+    env.load_state(&saved).unwrap();
+    for o in &later {
+        env.step(&act, &mut obs);
+        assert_eq!(&obs, o);
+    }
+    assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+}
+
+#[test]
+fn bad_task_names_and_actions_are_errors() {
+    for name in ["task-8", "task-01", "task0", "stack_2", ""] {
+        let e = PickPlaceTask::from_name(name).unwrap_err();
+        assert!(matches!(&e, PickPlaceError::UnknownTask(n) if n == name));
+        assert!(e.to_string().contains("task-0 .. task-7"), "{e}");
+    }
+    assert_eq!(PickPlaceTask::from_name("task-7").unwrap().index(), 7);
+    assert!(PickPlaceTask::new(8).is_err());
+
+    let mut env = PickPlace::new(PickPlaceTask::new(0).unwrap(), config());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let saved = env.save_state();
+    let e = env.try_step(&[0.0; 4], &mut obs).unwrap_err();
+    assert!(matches!(e, PickPlaceError::ActionLength(4)), "{e}");
+    let e = env
+        .try_step(&[0.0, f32::NAN, 0.0, 0.0, 0.0], &mut obs)
+        .unwrap_err();
+    assert!(
+        matches!(e, PickPlaceError::NonFiniteAction { index: 1, .. }),
+        "{e}"
+    );
+    assert!(check_action(&[0.0, 0.0, f32::INFINITY, 0.0, 0.0]).is_err());
+    assert_eq!(
+        env.save_state(),
+        saved,
+        "a refused action leaves the state untouched"
+    );
+
+    // Through the Env trait, a bad action ends the episode with a failure flag.
+    let step = env.step(&[f32::NAN; 5], &mut obs);
+    assert!(step.terminated && step.info.failure == Some(Failure::NonFinite));
+    assert!(obs.iter().all(|x| *x == 0.0));
+}
+
+#[test]
+fn a_nan_in_the_simulation_ends_the_episode_with_a_flag() {
+    let mut env = PickPlace::new(PickPlaceTask::new(0).unwrap(), config());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let h = env.stacker().box_bodies()[0];
+    env.stacker_mut().world_mut().physics.bodies[h]
+        .set_translation(rapier3d::prelude::Vector::new(f32::NAN, 0.0, 0.0), true);
+    let step = env.step(&[0.0; 5], &mut obs);
+    assert!(step.terminated && !step.truncated);
+    assert_eq!(step.info.failure, Some(Failure::NonFinite));
+    assert_eq!(step.reward, 0.0);
+    assert!(obs.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn the_robot_table_lists_the_coupling_and_springs() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/stacker.urdf");
+    let model = robot::RobotModel::from_urdf_file(std::path::Path::new(path)).unwrap();
+    assert_eq!(
+        model,
+        stacker::model()
+            .map(|m| robot::RobotModel {
+                source: path.to_owned(),
+                ..m
+            })
+            .unwrap()
+    );
+}
