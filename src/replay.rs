@@ -1,9 +1,24 @@
-//! Replaying recorded actions on the ant, for debugging a policy or comparing the
-//! simulation against another simulator.
+//! Replaying recorded actions on the ant or on a pick-and-place task, for debugging a
+//! policy or comparing the simulation against another simulator, and the CSV state rows
+//! both write.
 
 use crate::env::ant::AntBody;
-use crate::env::{AntMaze, AntMazeConfig, Env};
+use crate::env::pick_place::{check_action, PickPlaceError};
+use crate::env::{AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask};
 use crate::maze::Maze;
+
+/// A CSV document: `header`, then one record per row of fields.
+pub fn csv_bytes(
+    header: &[&str],
+    rows: impl IntoIterator<Item = Vec<String>>,
+) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(&r)?;
+    }
+    w.into_inner().map_err(|e| e.into_error().into())
+}
 
 /// One replayed step: the state after it, in MuJoCo's conventions.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,4 +118,108 @@ pub fn replay_ant(
         }
     }
     rows
+}
+
+/// One pick-and-place step: the state after it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PickPlaceRow {
+    /// Simulated time after the step (s).
+    pub time: f32,
+    /// Joint angles (rad) in `robot::stacker::JOINTS` order.
+    pub joint_angles: [f32; 8],
+    /// Per box: centre x, z (m) and angle about +y (rad).
+    pub boxes: [[f32; 3]; 2],
+    /// Per box: its stage index 0..6 if it is the current box, else −1.
+    pub stages: [i32; 2],
+    /// Reward of the step.
+    pub reward: f32,
+    /// Whether the episode ended at this step.
+    pub done: bool,
+}
+
+/// CSV header of [`PickPlaceRow`]s.
+pub const PICK_PLACE_HEADER: [&str; 19] = [
+    "time",
+    "arm_root",
+    "arm_shoulder",
+    "arm_elbow",
+    "arm_wrist",
+    "thumb",
+    "thumbtip",
+    "finger",
+    "fingertip",
+    "box0_x",
+    "box0_z",
+    "box0_angle",
+    "box1_x",
+    "box1_z",
+    "box1_angle",
+    "box0_stage",
+    "box1_stage",
+    "reward",
+    "done",
+];
+
+impl PickPlaceRow {
+    /// The row of `env`'s state after a step with `reward`, ending the episode or not.
+    pub fn of(env: &PickPlace, reward: f32, done: bool, steps: usize) -> Self {
+        let s = env.stacker().state();
+        let current = env.current_drop().map(|d| d.box_index);
+        let stage = env.stage().map_or(-1, |s| s.index() as i32);
+        Self {
+            time: env.config().sim.env_dt() * steps as f32,
+            joint_angles: s.q,
+            boxes: s.boxes.map(|b| [b.position[0], b.position[1], b.angle]),
+            stages: [0, 1].map(|b| if current == Some(b) { stage } else { -1 }),
+            reward,
+            done,
+        }
+    }
+
+    /// The row as CSV fields, in [`PICK_PLACE_HEADER`] order.
+    pub fn fields(&self) -> Vec<String> {
+        let mut f = vec![self.time.to_string()];
+        f.extend(self.joint_angles.iter().map(|x| x.to_string()));
+        f.extend(self.boxes.iter().flatten().map(|x| x.to_string()));
+        f.extend(self.stages.iter().map(|x| x.to_string()));
+        f.push(self.reward.to_string());
+        f.push((self.done as u8).to_string());
+        f
+    }
+}
+
+/// Drives pick-and-place `task` with `actions` (one row of 5 values per control step:
+/// root, shoulder, elbow, wrist, grasp) from the noise-free start, or from the noisy one
+/// drawn from `seed`. Stops at the first step that ends the episode. A row of the wrong
+/// length or with a non-finite value is an error naming its index.
+pub fn replay_pick_place(
+    task: PickPlaceTask,
+    config: &PickPlaceConfig,
+    actions: &[Vec<f32>],
+    seed: Option<u64>,
+) -> Result<Vec<PickPlaceRow>, (usize, PickPlaceError)> {
+    for (i, a) in actions.iter().enumerate() {
+        check_action(a).map_err(|e| (i, e))?;
+    }
+    let config = match seed {
+        Some(_) => config.clone(),
+        None => PickPlaceConfig {
+            joint_noise: 0.0,
+            box_noise: 0.0,
+            ..config.clone()
+        },
+    };
+    let mut env = PickPlace::new(task, config);
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(seed.unwrap_or(0), &mut obs);
+    let mut rows = Vec::with_capacity(actions.len());
+    for (i, a) in actions.iter().enumerate() {
+        let step = env.step(a, &mut obs);
+        let done = step.terminated || step.truncated;
+        rows.push(PickPlaceRow::of(&env, step.reward, done, i + 1));
+        if done {
+            break;
+        }
+    }
+    Ok(rows)
 }

@@ -234,3 +234,107 @@ fn presets_lists_every_preset_with_a_line() {
         );
     }
 }
+
+#[test]
+fn expert_solves_a_task_and_its_actions_replay_to_the_same_states() {
+    let (states, actions, gif) = (
+        scratch("expert.csv"),
+        scratch("expert-actions.csv"),
+        scratch("expert.gif"),
+    );
+    let out = mphrl(&[
+        "expert",
+        "--task",
+        "2",
+        "--seed",
+        "1",
+        "--out",
+        states.to_str().unwrap(),
+        "--actions",
+        actions.to_str().unwrap(),
+        "--gif",
+        gif.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.starts_with("task-2 seed 1: solved in "), "{stdout}");
+    let gif_bytes = std::fs::read(&gif).unwrap();
+    assert_eq!(&gif_bytes[..3], b"GIF");
+
+    let replayed = scratch("replayed.csv");
+    let out = mphrl(&[
+        "replay",
+        "--pick-place",
+        "task-2",
+        "--seed",
+        "1",
+        "--actions",
+        actions.to_str().unwrap(),
+        "--out",
+        replayed.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("(solved)"), "{stdout}");
+    let a = std::fs::read_to_string(&states).unwrap();
+    let b = std::fs::read_to_string(&replayed).unwrap();
+    assert_eq!(a, b, "the replay reproduces the expert's states exactly");
+    assert!(a.starts_with("time,arm_root,"));
+    // The last row: both boxes done (stage −1), done = 1.
+    let last: Vec<&str> = a.lines().last().unwrap().split(',').collect();
+    assert_eq!(&last[15..17], &["-1", "-1"]);
+    assert_eq!(last[18], "1");
+}
+
+#[test]
+fn pick_place_bad_input_gets_clear_errors() {
+    let out = mphrl(&["expert", "--task", "task-8"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--task task-8") && err.contains("task-0 .. task-7"),
+        "{err}"
+    );
+
+    let short = scratch("short.csv");
+    std::fs::write(&short, "0,0,0,0,0\n0,0,0,0\n").unwrap();
+    let states = scratch("never.csv");
+    let out = mphrl(&[
+        "replay",
+        "--pick-place",
+        "0",
+        "--actions",
+        short.to_str().unwrap(),
+        "--out",
+        states.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("short.csv: line 2: expected 5 actions"),
+        "{err}"
+    );
+    assert!(!states.exists(), "nothing is written on bad input");
+
+    let nan = scratch("nan.csv");
+    std::fs::write(&nan, "0,0,NaN,0,0\n").unwrap();
+    let out = mphrl(&[
+        "replay",
+        "--pick-place",
+        "0",
+        "--actions",
+        nan.to_str().unwrap(),
+        "--out",
+        states.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("finite"), "{err}");
+}

@@ -38,15 +38,26 @@ enum Command {
         #[command(subcommand)]
         command: RobotCommand,
     },
-    /// Replays an action file on the ant and writes the states it went through.
+    /// Replays an action file on the ant (`--maze`) or on a pick-and-place task
+    /// (`--pick-place`) and writes the states it went through.
     Replay {
         /// Maze file, or `none` for a flat floor.
+        #[arg(
+            long,
+            required_unless_present = "pick_place",
+            conflicts_with = "pick_place"
+        )]
+        maze: Option<String>,
+        /// Pick-and-place task: its number 0-7 or its name (task-0 .. task-7).
         #[arg(long)]
-        maze: String,
-        /// CSV with one row of 8 actions per env step (Gymnasium's Ant order; a header row is allowed).
+        pick_place: Option<String>,
+        /// CSV with one row of actions per env step (a header row is allowed): 8 for the ant
+        /// (Gymnasium's Ant order), 5 for pick-and-place (root, shoulder, elbow, wrist, grasp).
         #[arg(long)]
         actions: PathBuf,
-        /// Output CSV: time, torso position, quaternion w x y z, 8 joint angles (qpos order), reward, done.
+        /// Output CSV. Ant: time, torso position, quaternion w x y z, 8 joint angles (qpos
+        /// order), reward, done. Pick-and-place: time, 8 joint angles, per box x z angle,
+        /// per box stage (−1: not the current box), reward, done.
         #[arg(long)]
         out: PathBuf,
         /// Start from a noisy initial pose drawn from this seed (default: the noise-free pose).
@@ -91,6 +102,24 @@ enum Command {
         steps: u64,
         #[arg(long, default_value_t = 0)]
         seed: u64,
+    },
+    /// Runs the scripted expert on a pick-and-place task and prints whether it succeeded.
+    Expert {
+        /// The task: its number 0-7 or its name (task-0 .. task-7).
+        #[arg(long)]
+        task: String,
+        /// Seed of the start state's noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write the states to this CSV (the `replay --pick-place` columns).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write an animated side view to this GIF (every 5th control step, real time).
+        #[arg(long)]
+        gif: Option<PathBuf>,
+        /// Write the expert's actions to this CSV (5 per step, replayable).
+        #[arg(long)]
+        actions: Option<PathBuf>,
     },
     /// Lists the presets, one line each.
     Presets,
@@ -211,22 +240,47 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Replay {
             maze,
+            pick_place,
             actions,
             out,
             seed,
         } => {
-            let maze = match maze.as_str() {
-                "none" => None,
-                path => Some(Maze::from_file(path)?),
-            };
-            let actions = read_actions(&actions)?;
-            let rows = mphrl::replay::replay_ant(maze, &AntMazeConfig::default(), &actions, seed);
-            let mut w = csv::Writer::from_writer(Vec::new());
-            w.write_record(mphrl::replay::REPLAY_HEADER)?;
-            for r in &rows {
-                w.write_record(r.fields())?;
+            if let Some(task) = pick_place {
+                let task = parse_task(&task, "--pick-place")?;
+                let actions = read_actions(&actions, 5, "root, shoulder, elbow, wrist, grasp")?;
+                let config = mphrl::env::PickPlaceConfig::default();
+                let rows = mphrl::replay::replay_pick_place(task, &config, &actions, seed)
+                    .map_err(|(i, e)| anyhow::anyhow!("action row {}: {e}", i + 1))?;
+                let bytes = mphrl::replay::csv_bytes(
+                    &mphrl::replay::PICK_PLACE_HEADER,
+                    rows.iter().map(|r| r.fields()),
+                )?;
+                write_atomic(&out, &bytes)?;
+                let success = rows.last().is_some_and(|r| r.done && r.stages == [-1, -1]);
+                println!(
+                    "replayed {} of {} steps on {}{}; wrote {}",
+                    rows.len(),
+                    actions.len(),
+                    task.name(),
+                    if success { " (solved)" } else { "" },
+                    out.display()
+                );
+                return Ok(());
             }
-            write_atomic(&out, &w.into_inner()?)?;
+            let maze = match maze.as_deref() {
+                Some("none") | None => None,
+                Some(path) => Some(Maze::from_file(path)?),
+            };
+            let actions: Vec<[f32; 8]> = read_actions(&actions, 8, "Gymnasium's Ant order")?
+                .into_iter()
+                .map(|v| std::array::from_fn(|k| v[k]))
+                .collect();
+            let rows = mphrl::replay::replay_ant(maze, &AntMazeConfig::default(), &actions, seed);
+            let bytes = mphrl::replay::csv_bytes(
+                &mphrl::replay::REPLAY_HEADER,
+                rows.iter().map(|r| r.fields()),
+            )?;
+            write_atomic(&out, &bytes)?;
             println!(
                 "replayed {} of {} steps; wrote {}",
                 rows.len(),
@@ -235,6 +289,13 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Command::Expert {
+            task,
+            seed,
+            out,
+            gif,
+            actions,
+        } => expert(&task, seed, out, gif, actions),
         Command::Train {
             what,
             seed,
@@ -492,10 +553,12 @@ mod progress {
     }
 }
 
-/// Reads an action CSV: rows of 8 finite numbers; a first row that is not numeric is a header.
-fn read_actions(path: &Path) -> Result<Vec<[f32; 8]>> {
+/// Reads an action CSV: rows of `width` finite numbers (in the `order` named in errors);
+/// a first row that is not numeric is a header.
+fn read_actions(path: &Path, width: usize, order: &str) -> Result<Vec<Vec<f32>>> {
     let mut r = csv::ReaderBuilder::new()
         .has_headers(false)
+        .flexible(true)
         .trim(csv::Trim::All)
         .from_path(path)
         .with_context(|| format!("{}: cannot read the action file", path.display()))?;
@@ -506,8 +569,8 @@ fn read_actions(path: &Path) -> Result<Vec<[f32; 8]>> {
         match parsed {
             Err(_) if i == 0 => continue, // header
             Err(e) => bail!("{}: line {}: not a number ({e})", path.display(), i + 1),
-            Ok(v) if v.len() != 8 => bail!(
-                "{}: line {}: expected 8 actions (Gymnasium's Ant order), found {}",
+            Ok(v) if v.len() != width => bail!(
+                "{}: line {}: expected {width} actions ({order}), found {}",
                 path.display(),
                 i + 1,
                 v.len()
@@ -515,8 +578,101 @@ fn read_actions(path: &Path) -> Result<Vec<[f32; 8]>> {
             Ok(v) if v.iter().any(|x| !x.is_finite()) => {
                 bail!("{}: line {}: actions must be finite", path.display(), i + 1)
             }
-            Ok(v) => rows.push(std::array::from_fn(|k| v[k])),
+            Ok(v) => rows.push(v),
         }
     }
     Ok(rows)
+}
+
+/// A pick-and-place task from a number 0-7 or a name `task-N`; `arg` names the option.
+fn parse_task(text: &str, arg: &str) -> Result<mphrl::env::PickPlaceTask> {
+    use mphrl::env::PickPlaceTask;
+    match text.parse::<usize>() {
+        Ok(n) => PickPlaceTask::new(n),
+        Err(_) => PickPlaceTask::from_name(text),
+    }
+    .with_context(|| format!("{arg} {text}"))
+}
+
+/// `mphrl expert`.
+fn expert(
+    task: &str,
+    seed: u64,
+    out: Option<PathBuf>,
+    gif: Option<PathBuf>,
+    actions_out: Option<PathBuf>,
+) -> Result<()> {
+    use mphrl::env::stacker::{target_position, BOX_HALF};
+    use mphrl::env::{PickPlace, PickPlaceConfig};
+    use mphrl::replay::PickPlaceRow;
+    const FRAME_EVERY: usize = 5;
+    let task = parse_task(task, "--task")?;
+    let config = PickPlaceConfig::default();
+    let mut rows = Vec::new();
+    let mut actions = Vec::new();
+    let mut frames = Vec::new();
+    let run = mphrl::expert::run_expert(task, &config, seed, |env, action, step| {
+        rows.push(PickPlaceRow::of(
+            env,
+            step.reward,
+            step.terminated || step.truncated,
+            rows.len() + 1,
+        ));
+        actions.push(action.map(|a| a.to_string()).to_vec());
+        if rows.len() % FRAME_EVERY == 1 {
+            let target = env.current_drop().map(|d| target_position(d.slot, d.level));
+            let stage = env.stage().map_or("done", |s| s.name());
+            let caption = format!(
+                "{} seed {seed}  step {}  drop {}/{}  {stage}",
+                task.name(),
+                rows.len(),
+                env.drops_done(),
+                task.drops().len()
+            );
+            frames.push((env.stacker().state(), target, caption));
+        }
+    });
+    let verdict = if run.success { "solved" } else { "failed" };
+    println!(
+        "{} seed {seed}: {verdict} in {} steps ({:.2} s simulated), return {:.2}",
+        task.name(),
+        run.steps,
+        run.steps as f32 * config.sim.env_dt(),
+        run.episode_return
+    );
+    if let Some(out) = out {
+        let bytes = mphrl::replay::csv_bytes(
+            &mphrl::replay::PICK_PLACE_HEADER,
+            rows.iter().map(|r| r.fields()),
+        )?;
+        write_atomic(&out, &bytes)?;
+        println!("wrote {} ({} rows)", out.display(), rows.len());
+    }
+    if let Some(path) = actions_out {
+        let header = ["root", "shoulder", "elbow", "wrist", "grasp"];
+        write_atomic(&path, &mphrl::replay::csv_bytes(&header, actions)?)?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = gif {
+        let mut env = PickPlace::new(task, config.clone());
+        let delay = (config.sim.env_dt() * FRAME_EVERY as f32 * 1000.0) as u32;
+        mphrl::render::write_gif(&path, (360, 360), delay, frames.len(), |i, area| {
+            let (state, target, caption) = &frames[i];
+            env.stacker_mut().set_state(state);
+            let targets: Vec<[f32; 2]> = target.iter().copied().collect();
+            mphrl::render::draw_side_view(
+                area,
+                &env.stacker().world().physics,
+                &mphrl::render::SideView::STACKER,
+                &targets,
+                BOX_HALF,
+                caption,
+            )
+        })?;
+        println!("wrote {} ({} frames)", path.display(), frames.len());
+    }
+    if !run.success {
+        bail!("the expert did not solve {} (seed {seed})", task.name());
+    }
+    Ok(())
 }

@@ -1,6 +1,9 @@
-//! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension, with a
+//! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension (and
+//! animated GIFs, [`animation`]), with a
 //! bundled font (DejaVu Sans, `assets/fonts/`) so that no system font or C library is needed.
 
+pub mod animation;
+pub mod arm;
 pub mod maze;
 
 use std::path::{Path, PathBuf};
@@ -12,6 +15,8 @@ use plotters::prelude::{
 };
 use plotters::style::{register_font, FontStyle};
 
+pub use animation::{write_gif, FrameArea};
+pub use arm::{draw_side_view, SideView};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
 /// The font plotters' "sans-serif" family resolves to.

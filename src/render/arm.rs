@@ -1,0 +1,153 @@
+//! A side view (the x-z plane, seen from −y) of a planar Rapier world such as the stacker:
+//! every capsule, ball and cuboid collider is drawn at its pose, half-spaces as their
+//! boundary lines, plus target marks and a caption.
+
+use plotters::prelude::*;
+use rapier3d::prelude::{PhysicsWorld, Pose, Vector};
+
+use super::animation::FrameArea;
+
+/// What part of the world the picture shows: x and z ranges (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SideView {
+    /// World x at the left and right edges (m).
+    pub x: [f32; 2],
+    /// World z at the bottom and top edges (m).
+    pub z: [f32; 2],
+}
+
+impl SideView {
+    /// The stacker: the arm's reach (0.915 m upright) over the arena.
+    pub const STACKER: SideView = SideView {
+        x: [-0.5, 0.5],
+        z: [-0.03, 0.97],
+    };
+
+    fn pixel(&self, size: (u32, u32), p: [f32; 2]) -> (i32, i32) {
+        let u = (p[0] - self.x[0]) / (self.x[1] - self.x[0]);
+        let v = (p[1] - self.z[0]) / (self.z[1] - self.z[0]);
+        (
+            (u * size.0 as f32) as i32,
+            ((1.0 - v) * size.1 as f32) as i32,
+        )
+    }
+
+    /// The part inside the view of the line through `o` along `d` (Liang-Barsky).
+    fn clip(&self, o: [f32; 2], d: [f32; 2]) -> Option<[[f32; 2]; 2]> {
+        let (mut t0, mut t1) = (f32::NEG_INFINITY, f32::INFINITY);
+        for (k, range) in [self.x, self.z].iter().enumerate() {
+            if d[k].abs() < 1e-9 {
+                if o[k] < range[0] || o[k] > range[1] {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((range[0] - o[k]) / d[k], (range[1] - o[k]) / d[k]);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        let at = |t: f32| [o[0] + t * d[0], o[1] + t * d[1]];
+        (t0 < t1).then(|| [at(t0), at(t1)])
+    }
+
+    fn scale(&self, size: (u32, u32), length: f32) -> f32 {
+        length / (self.x[1] - self.x[0]) * size.0 as f32
+    }
+}
+
+/// Draws `physics` on `area` (cleared to white): dynamic bodies' colliders in blue, fixed
+/// ones in grey, each `targets` centre as an outlined square of half-size `target_half`
+/// (m), and `caption` at the top left.
+pub fn draw_side_view(
+    area: &FrameArea<'_>,
+    physics: &PhysicsWorld,
+    view: &SideView,
+    targets: &[[f32; 2]],
+    target_half: f32,
+    caption: &str,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    area.fill(&WHITE).map_err(e)?;
+    let size = area.dim_in_pixel();
+    let px = |p: Vector| view.pixel(size, [p.x, p.z]);
+    let arm = RGBColor(40, 90, 170);
+    let scenery = RGBColor(120, 120, 120);
+    for (_, c) in physics.colliders.iter() {
+        let Some(parent) = c.parent() else { continue };
+        let body = &physics.bodies[parent];
+        let pose: Pose = *body.position() * c.position_wrt_parent().copied().unwrap_or_default();
+        let color = if body.is_dynamic() { arm } else { scenery };
+        let shape = c.shape();
+        if let Some(cap) = shape.as_capsule() {
+            let (a, b) = (pose * cap.segment.a, pose * cap.segment.b);
+            let w = (2.0 * view.scale(size, cap.radius)).max(1.0) as u32;
+            area.draw(&PathElement::new(vec![px(a), px(b)], color.stroke_width(w)))
+                .map_err(e)?;
+            for p in [a, b] {
+                let r = (w / 2) as i32;
+                area.draw(&Circle::new(px(p), r, color.filled()))
+                    .map_err(e)?;
+            }
+        } else if let Some(ball) = shape.as_ball() {
+            let r = view.scale(size, ball.radius).max(1.0) as i32;
+            area.draw(&Circle::new(px(pose.translation), r, color.filled()))
+                .map_err(e)?;
+        } else if let Some(cuboid) = shape.as_cuboid() {
+            let h = cuboid.half_extents;
+            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(sx, sz)| px(pose * Vector::new(sx * h.x, 0.0, sz * h.z)));
+            let fill = if body.is_dynamic() {
+                RGBColor(200, 120, 40)
+            } else {
+                scenery
+            };
+            area.draw(&Polygon::new(corners.to_vec(), fill.filled()))
+                .map_err(e)?;
+        } else if let Some(half) = shape.as_halfspace() {
+            // The boundary line through the plane's point, clipped to the view (plotters
+            // clamps points outside the area, which would bend the line).
+            let n = pose.rotation * half.normal;
+            let o = pose.translation;
+            if let Some([a, b]) = view.clip([o.x, o.z], [n.z, -n.x]) {
+                let (a, b) = (view.pixel(size, a), view.pixel(size, b));
+                area.draw(&PathElement::new(vec![a, b], BLACK.stroke_width(2)))
+                    .map_err(e)?;
+            }
+        }
+    }
+    let green = RGBColor(40, 160, 60);
+    for t in targets {
+        let (a, b) = (
+            view.pixel(size, [t[0] - target_half, t[1] + target_half]),
+            view.pixel(size, [t[0] + target_half, t[1] - target_half]),
+        );
+        area.draw(&Rectangle::new([a, b], green.stroke_width(2)))
+            .map_err(e)?;
+    }
+    area.draw(&Text::new(
+        caption.to_owned(),
+        (6, 6),
+        ("sans-serif", 14).into_font().color(&BLACK),
+    ))
+    .map_err(e)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_are_clipped_to_the_view() {
+        let v = SideView::STACKER;
+        // dm_control's left slope x + z = -0.4: from (-0.5, 0.1) to (-0.37, -0.03).
+        let [a, b] = v.clip([-0.4, 0.0], [0.7, -0.7]).unwrap();
+        let (lo, hi) = if a[0] < b[0] { (a, b) } else { (b, a) };
+        assert!((lo[0] + 0.5).abs() < 1e-5 && (lo[1] - 0.1).abs() < 1e-5);
+        assert!((hi[0] + 0.37).abs() < 1e-5 && (hi[1] + 0.03).abs() < 1e-5);
+        assert!(
+            v.clip([0.0, 2.0], [1.0, 0.0]).is_none(),
+            "a line above the view"
+        );
+    }
+}
