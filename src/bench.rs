@@ -7,7 +7,10 @@ use std::time::{Duration, Instant};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig, VecEnv};
+use crate::env::{
+    AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
+    PointMazeConfig, VecEnv,
+};
 use crate::maze::Maze;
 use crate::sim::SimConfig;
 
@@ -104,9 +107,34 @@ pub fn rapier_contacts() -> SimConfig {
     }
 }
 
+/// Steps pick-and-place task 0 with the scripted expert's actions (the contact-rich
+/// stepping a trained policy does: grasps, carries, drops), restarting after each episode.
+fn expert_steps(config: &PickPlaceConfig, window: Duration) -> f64 {
+    let mut env = PickPlace::new(
+        PickPlaceTask::all().next().expect("8 tasks"),
+        config.clone(),
+    );
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let mut expert = crate::expert::Expert::new(&env);
+    let mut episode = 0;
+    measure(window, || {
+        for _ in 0..10 {
+            let a = expert.act(&env);
+            let s = env.step(&a, &mut obs);
+            if s.terminated || s.truncated {
+                episode += 1;
+                env.reset(episode, &mut obs);
+                expert = crate::expert::Expert::new(&env);
+            }
+        }
+        10
+    })
+}
+
 /// Environment throughput: the ant maze (faithful setting with our contacts and with
-/// Rapier's, fast setting), the point maze, one lidar scan, and the VecEnv on 1 and 2
-/// threads.
+/// Rapier's, fast setting), the point maze, pick-and-place (random and expert actions),
+/// one lidar scan, and the VecEnv on 1 and 2 threads.
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
     let ant = |sim: SimConfig| {
@@ -147,6 +175,25 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             reference: None,
         },
     ];
+    let pick_place = PickPlaceConfig::default();
+    out.push(BenchResult {
+        name: "pick and place (dt 0.005 x 2), random, 1 core".into(),
+        rate: random_steps(
+            PickPlace::new(
+                PickPlaceTask::all().next().expect("8 tasks"),
+                pick_place.clone(),
+            ),
+            window,
+        ),
+        unit: "env steps/s",
+        reference: Some((2700.0, "dm_control stacker/stack_2")),
+    });
+    out.push(BenchResult {
+        name: "pick and place, scripted expert, 1 core".into(),
+        rate: expert_steps(&pick_place, window),
+        unit: "env steps/s",
+        reference: Some((2700.0, "dm_control stacker/stack_2")),
+    });
     let env = ant(SimConfig::default());
     let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig {
         rays: 20,
