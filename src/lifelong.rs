@@ -17,9 +17,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::env::{ActorState, Env, VecEnv};
-use crate::experiment::config::{ConfigError, TrainConfig};
+use crate::experiment::config::{ConfigError, Task, TaskError, TrainConfig};
 use crate::io::write_atomic;
-use crate::maze::{Maze, MazeError};
 use crate::mphrl::{Agent, IterationStats, Method, MixturePolicy, TaskProgress};
 
 /// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
@@ -64,7 +63,7 @@ impl Default for LifelongConfig {
 pub struct TaskRecord {
     /// Task index (0-based).
     pub index: usize,
-    /// The task's maze name.
+    /// The task's name (its maze's, or `task-N` for pick-and-place).
     pub name: String,
     /// Environment steps it took.
     pub timesteps: u64,
@@ -132,8 +131,8 @@ pub trait Observer {
 pub struct RunInfo<'a> {
     /// The configuration.
     pub config: &'a TrainConfig,
-    /// The task mazes.
-    pub mazes: &'a [Maze],
+    /// The tasks.
+    pub tasks: &'a [Task],
 }
 
 /// Errors of a run.
@@ -142,9 +141,9 @@ pub enum RunError {
     /// A configuration problem.
     #[error(transparent)]
     Config(#[from] ConfigError),
-    /// A task's maze file.
+    /// A task's maze file or name.
     #[error(transparent)]
-    Maze(#[from] MazeError),
+    Task(#[from] TaskError),
     /// Building the agent.
     #[error(transparent)]
     Agent(#[from] crate::mphrl::agent::AgentError),
@@ -181,7 +180,7 @@ struct Checkpoint {
 pub struct Run {
     config: TrainConfig,
     dir: PathBuf,
-    mazes: Vec<Maze>,
+    tasks: Vec<Task>,
     agent: Agent,
     state: RunState,
     envs: Option<VecEnv<Box<dyn Env>>>,
@@ -204,8 +203,8 @@ impl Run {
             ));
         }
         std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
-        let mazes = config.env.load_mazes()?;
-        let probe = config.env.build(mazes[0].clone());
+        let tasks = config.env.load_tasks()?;
+        let probe = config.env.build(&tasks[0]);
         let mut agent = Agent::new(
             config.agent.clone(),
             probe.observation_dim(),
@@ -220,7 +219,7 @@ impl Run {
         let run = Self {
             config,
             dir: dir.to_path_buf(),
-            mazes,
+            tasks,
             agent,
             state: RunState::default(),
             envs: None,
@@ -250,8 +249,8 @@ impl Run {
                 "was written by a run with another configuration (compare with config.toml beside it)",
             ));
         }
-        let mazes = config.env.load_mazes()?;
-        let probe = config.env.build(mazes[0].clone());
+        let tasks = config.env.load_tasks()?;
+        let probe = config.env.build(&tasks[0]);
         if ck.agent.obs_dim != probe.observation_dim() || ck.agent.act_dim != probe.action_dim() {
             return Err(file_error(
                 &path,
@@ -263,12 +262,12 @@ impl Run {
         let mut run = Self {
             config,
             dir: dir.to_path_buf(),
-            mazes,
+            tasks,
             agent,
             state: ck.state,
             envs: None,
         };
-        if !run.state.finished(run.mazes.len()) {
+        if !run.state.finished(run.tasks.len()) {
             let mut envs = run.build_envs();
             envs.load_state(&ck.actors)
                 .map_err(|e| file_error(&path, e))?;
@@ -288,15 +287,15 @@ impl Run {
         &self.agent
     }
 
-    /// The task mazes.
-    pub fn mazes(&self) -> &[Maze] {
-        &self.mazes
+    /// The tasks.
+    pub fn tasks(&self) -> &[Task] {
+        &self.tasks
     }
 
     fn build_envs(&self) -> VecEnv<Box<dyn Env>> {
-        let maze = &self.mazes[self.state.task];
+        let task = &self.tasks[self.state.task];
         let envs = (0..self.config.agent.ppo.actors)
-            .map(|_| self.config.env.build(maze.clone()))
+            .map(|_| self.config.env.build(task))
             .collect();
         // Each task's reset seeds: a stream of the run seed and the task.
         let seed =
@@ -316,7 +315,7 @@ impl Run {
         observer: &mut dyn Observer,
     ) -> Result<bool, RunError> {
         let lc = self.config.lifelong.clone();
-        while !self.state.finished(self.mazes.len()) {
+        while !self.state.finished(self.tasks.len()) {
             if max_steps.is_some_and(|m| self.state.total_timesteps >= m) {
                 return Ok(false);
             }
@@ -364,14 +363,14 @@ impl Run {
             self.append_metrics(&record)?;
             let info = RunInfo {
                 config: &self.config,
-                mazes: &self.mazes,
+                tasks: &self.tasks,
             };
             observer.iteration(&info, &record);
             let solved = moving >= lc.success_threshold;
             if solved || self.state.task_timesteps >= lc.task_budget {
                 let task = TaskRecord {
                     index: self.state.task,
-                    name: self.mazes[self.state.task].name().to_string(),
+                    name: self.tasks[self.state.task].name(),
                     timesteps: self.state.task_timesteps,
                     solved,
                 };
@@ -390,7 +389,7 @@ impl Run {
                 observer.task_end(
                     &RunInfo {
                         config: &self.config,
-                        mazes: &self.mazes,
+                        tasks: &self.tasks,
                     },
                     &task,
                 );

@@ -407,3 +407,65 @@ fn the_robot_table_lists_the_coupling_and_springs() {
             .unwrap()
     );
 }
+
+#[test]
+fn pick_place_configs_and_presets_train() {
+    use mphrl::experiment::config::TrainConfig;
+    use mphrl::experiment::presets::preset;
+    use mphrl::lifelong::{IterationRecord, Observer, Run, RunInfo, TaskRecord};
+
+    let toml = "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [\"task-0\", \"task-9\"]\n";
+    let e = TrainConfig::from_toml_str(toml, "pp.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("pp.toml: env.tasks: unknown pick-and-place task `task-9`"),
+        "{e}"
+    );
+
+    let mphrl = preset("8-pick-place-mphrl").unwrap();
+    assert_eq!(mphrl.agent.num_subpolicies(), 12);
+    assert_eq!(mphrl.env.num_tasks(), 8);
+    assert_eq!(mphrl.lifelong.success_threshold, 0.75);
+    assert_eq!(
+        preset("8-pick-place-ppo").unwrap().agent.num_subpolicies(),
+        1
+    );
+
+    // Two tiny iterations of MPHRL on two pick-and-place tasks: the run trains, labels
+    // come from the box × stage scheme, the tasks are named.
+    struct Count(usize, Vec<String>);
+    impl Observer for Count {
+        fn iteration(&mut self, run: &RunInfo<'_>, r: &IterationRecord) {
+            assert_eq!(run.tasks[r.task].name(), "task-0");
+            self.0 += 1;
+        }
+        fn task_end(&mut self, _: &RunInfo<'_>, t: &TaskRecord) {
+            self.1.push(t.name.clone());
+        }
+    }
+    let mut config = mphrl.clone();
+    config.env = mphrl::experiment::config::EnvConfig::PickPlace {
+        tasks: vec!["task-0".into(), "task-1".into()],
+        config: config_with_short_horizon(),
+    };
+    config.threads = Some(2);
+    config.agent.ppo.actors = 2;
+    config.agent.ppo.steps_per_actor = 64;
+    config.agent.ppo.minibatch_per_actor = 32;
+    let dir = std::env::temp_dir().join(format!("mphrl-pp-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut run = Run::create(config, &dir).unwrap();
+    let mut count = Count(0, Vec::new());
+    let finished = run.train(Some(256), &mut count).unwrap();
+    assert!(!finished && count.0 == 2, "{} iterations", count.0);
+    assert_eq!(run.tasks().len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn config_with_short_horizon() -> PickPlaceConfig {
+    PickPlaceConfig {
+        horizon: 100,
+        ..config()
+    }
+}

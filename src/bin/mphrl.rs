@@ -419,7 +419,7 @@ fn train(
     } else {
         Run::create(config.clone(), &dir)?
     };
-    let tasks = run.mazes().len();
+    let tasks = run.tasks().len();
     println!(
         "training {} (seed {}) on {} task(s); results in {}",
         config.name,
@@ -537,7 +537,7 @@ mod progress {
             let line = format!(
                 "task {} ({}) {} after {} steps",
                 t.index + 1,
-                run.mazes[t.index].name(),
+                run.tasks[t.index].name(),
                 if t.solved {
                     "solved"
                 } else {

@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
+use crate::env::{
+    AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
+    PointMazeConfig,
+};
 use crate::lifelong::LifelongConfig;
 use crate::maze::{Maze, MazeError};
 use crate::mphrl::AgentConfig;
@@ -31,26 +34,83 @@ pub enum EnvConfig {
         #[serde(default)]
         config: AntMazeConfig,
     },
+    /// The stacker arm's pick-and-place tasks (8-Pickup&Place).
+    PickPlace {
+        /// The tasks, by name (`task-0` .. `task-7`), in order.
+        tasks: Vec<String>,
+        /// Environment parameters.
+        #[serde(default)]
+        config: PickPlaceConfig,
+    },
+}
+
+/// One task of a run: a maze, or a pick-and-place task.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Task {
+    /// A maze (for the point-mass and ant mazes).
+    Maze(Box<Maze>),
+    /// A pick-and-place task.
+    PickPlace(PickPlaceTask),
+}
+
+impl Task {
+    /// The task's name (the maze's name, or `task-N`).
+    pub fn name(&self) -> String {
+        match self {
+            Task::Maze(maze) => maze.name().to_string(),
+            Task::PickPlace(task) => task.name(),
+        }
+    }
+}
+
+/// A task that cannot be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum TaskError {
+    /// A maze file.
+    #[error(transparent)]
+    Maze(#[from] MazeError),
+    /// A pick-and-place task name.
+    #[error("env.tasks: {0}")]
+    PickPlace(#[from] crate::env::PickPlaceError),
 }
 
 impl EnvConfig {
-    /// The task files.
-    pub fn tasks(&self) -> &[PathBuf] {
+    /// Number of tasks.
+    pub fn num_tasks(&self) -> usize {
         match self {
-            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks,
+            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks.len(),
+            EnvConfig::PickPlace { tasks, .. } => tasks.len(),
         }
     }
 
-    /// Loads every task's maze (so a bad file fails before training starts).
-    pub fn load_mazes(&self) -> Result<Vec<Maze>, MazeError> {
-        self.tasks().iter().map(Maze::from_file).collect()
+    /// Loads every task (so a bad maze file or task name fails before training starts).
+    pub fn load_tasks(&self) -> Result<Vec<Task>, TaskError> {
+        match self {
+            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks
+                .iter()
+                .map(|f| Ok(Task::Maze(Box::new(Maze::from_file(f)?))))
+                .collect(),
+            EnvConfig::PickPlace { tasks, .. } => tasks
+                .iter()
+                .map(|n| Ok(Task::PickPlace(PickPlaceTask::from_name(n)?)))
+                .collect(),
+        }
     }
 
-    /// One environment of task `maze`.
-    pub fn build(&self, maze: Maze) -> Box<dyn Env> {
-        match self {
-            EnvConfig::PointMaze { config, .. } => Box::new(PointMaze::new(maze, config.clone())),
-            EnvConfig::AntMaze { config, .. } => Box::new(AntMaze::new(maze, config.clone())),
+    /// One environment of `task` (a task of another kind than the environment's is a
+    /// programming error: [`EnvConfig::load_tasks`] makes the right kind).
+    pub fn build(&self, task: &Task) -> Box<dyn Env> {
+        match (self, task) {
+            (EnvConfig::PointMaze { config, .. }, Task::Maze(maze)) => {
+                Box::new(PointMaze::new((**maze).clone(), config.clone()))
+            }
+            (EnvConfig::AntMaze { config, .. }, Task::Maze(maze)) => {
+                Box::new(AntMaze::new((**maze).clone(), config.clone()))
+            }
+            (EnvConfig::PickPlace { config, .. }, Task::PickPlace(task)) => {
+                Box::new(PickPlace::new(*task, config.clone()))
+            }
+            _ => panic!("task {} does not fit this environment", task.name()),
         }
     }
 }
@@ -133,8 +193,15 @@ impl TrainConfig {
             })
         };
         let p = &self.agent.ppo;
-        if self.env.tasks().is_empty() {
-            return bad("env.tasks: expected at least one maze file".into());
+        if self.env.num_tasks() == 0 {
+            return bad("env.tasks: expected at least one task".into());
+        }
+        if let EnvConfig::PickPlace { tasks, .. } = &self.env {
+            for name in tasks {
+                if let Err(e) = PickPlaceTask::from_name(name) {
+                    return bad(format!("env.tasks: {e}"));
+                }
+            }
         }
         if p.actors == 0 || p.steps_per_actor == 0 || p.epochs == 0 || p.minibatch_per_actor == 0 {
             return bad("agent.ppo: actors, steps_per_actor, epochs and minibatch_per_actor must be positive".into());

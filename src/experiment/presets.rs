@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
-use crate::env::{AntMazeConfig, LabelScheme, PointMazeConfig};
+use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig};
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::{AgentConfig, Method, PpoConfig};
 
@@ -109,6 +109,27 @@ fn run(
     }
 }
 
+/// 8-Pickup&Place (the paper's section 5.1.2): the eight tasks in order, Table 1's PPO
+/// setting, hand-designed primitives with σ 0 inside their stage and 0.5 outside (the
+/// default), success threshold 75%.
+fn pick_place(name: &str, method: Method) -> TrainConfig {
+    TrainConfig {
+        name: name.to_string(),
+        seed: 0,
+        threads: None,
+        env: EnvConfig::PickPlace {
+            tasks: (0..8).map(|k| format!("task-{k}")).collect(),
+            config: PickPlaceConfig::default(),
+        },
+        agent: agent(method, LabelScheme::BoxStage, World::Ant),
+        lifelong: LifelongConfig {
+            task_budget: 30_000_000,
+            success_threshold: 0.75,
+            ..LifelongConfig::default()
+        },
+    }
+}
+
 macro_rules! preset {
     ($name:literal, $desc:literal, $world:expr, $tasks:expr, $method:expr, $labels:expr) => {
         Preset {
@@ -138,6 +159,8 @@ pub fn presets() -> Vec<Preset> {
         preset!("ant-d-maze-ppo", "single task: PPO baseline, ant D-Maze", Ant, maze_files(&["d-maze.toml"]), Ppo, Corridor),
         preset!("ant-10-maze-mphrl", "lifelong: MPHRL, 4 primitives, ant 10-Maze (Table 2)", Ant, ten_maze(), Mphrl, Corridor),
         preset!("ant-10-maze-ppo", "lifelong: PPO baseline re-initialized per task, ant 10-Maze (Table 2)", Ant, ten_maze(), Ppo, Corridor),
+        Preset { name: "8-pick-place-mphrl", description: "lifelong: MPHRL, 12 primitives (box x stage), the stacker's 8-Pickup&Place", build: || pick_place("8-pick-place-mphrl", Mphrl) },
+        Preset { name: "8-pick-place-ppo", description: "lifelong: PPO baseline re-initialized per task, 8-Pickup&Place", build: || pick_place("8-pick-place-ppo", Ppo) },
     ]
 }
 
