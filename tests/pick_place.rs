@@ -396,6 +396,13 @@ fn a_nan_in_the_simulation_ends_the_episode_with_a_flag() {
 #[test]
 fn the_robot_table_lists_the_coupling_and_springs() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/stacker.urdf");
+    let table = robot::describe(std::path::Path::new(path)).unwrap();
+    assert!(table.contains("coupling: finger = 1 × thumb"), "{table}");
+    assert!(
+        table.contains("spring: thumbtip stiffness 0.01 toward 0"),
+        "{table}"
+    );
+    assert!(table.contains("total mass: 0.281991 kg"), "{table}");
     let model = robot::RobotModel::from_urdf_file(std::path::Path::new(path)).unwrap();
     assert_eq!(
         model,

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea};
 
-use super::{bundled_font_registered, partial_path, RenderError};
+use super::{bundled_font_registered, finish, partial_path, RenderError};
 
 /// A bitmap drawing area, as the frame closure of [`write_gif`] receives it.
 pub type FrameArea<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -22,9 +22,10 @@ pub fn write_gif(
     frames: usize,
     mut draw: impl FnMut(usize, &FrameArea<'_>) -> Result<(), String>,
 ) -> Result<(), RenderError> {
-    let file = out.display().to_string();
     if !bundled_font_registered() {
-        return Err(RenderError::Font { file });
+        return Err(RenderError::Font {
+            file: out.display().to_string(),
+        });
     }
     let partial = partial_path(out);
     let drawn = (|| -> Result<(), String> {
@@ -37,17 +38,5 @@ pub fn write_gif(
         }
         Ok(())
     })();
-    let result = drawn
-        .map_err(|message| RenderError::Draw {
-            file: file.clone(),
-            message,
-        })
-        .and_then(|()| {
-            std::fs::rename(&partial, out).map_err(|error| RenderError::Io { file, error })
-        });
-    if result.is_err() {
-        // The partial file is useless; failing to remove it changes nothing for the caller.
-        let _ = std::fs::remove_file(&partial);
-    }
-    result
+    finish(drawn, &partial, out)
 }

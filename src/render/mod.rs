@@ -106,17 +106,23 @@ pub fn render(figure: &impl Figure, out: &Path) -> Result<(), RenderError> {
             figure,
         ),
     };
+    finish(drawn, &partial, out)
+}
+
+/// Moves the picture drawn into `partial` to `out` if `drawn` succeeded; removes it if not.
+fn finish(drawn: Result<(), String>, partial: &Path, out: &Path) -> Result<(), RenderError> {
+    let file = out.display().to_string();
     let result = drawn
         .map_err(|message| RenderError::Draw {
             file: file.clone(),
             message,
         })
         .and_then(|()| {
-            std::fs::rename(&partial, out).map_err(|error| RenderError::Io { file, error })
+            std::fs::rename(partial, out).map_err(|error| RenderError::Io { file, error })
         });
     if result.is_err() {
         // The partial file is useless; failing to remove it changes nothing for the caller.
-        let _ = std::fs::remove_file(&partial);
+        let _ = std::fs::remove_file(partial);
     }
     result
 }

@@ -607,6 +607,25 @@ pub fn describe(path: &Path) -> Result<String, RobotError> {
         .map(|a| robot.joints[a.joint].name.as_str())
         .collect();
     let _ = writeln!(s, "\nactuators (action order): {}", order.join(", "));
+    for c in &model.couplings {
+        let name = |k: usize| model.joints[k].name.as_str();
+        let _ = writeln!(
+            s,
+            "coupling: {} = {} × {}",
+            name(c.follower),
+            c.ratio,
+            name(c.leader)
+        );
+    }
+    for joint in &model.joints {
+        if let Some(spring) = joint.spring {
+            let _ = writeln!(
+                s,
+                "spring: {} stiffness {} toward {}",
+                joint.name, spring.stiffness, spring.rest
+            );
+        }
+    }
     let root_dofs = if options.fixed_base { 0 } else { 6 };
     let ndofs = robot.joints.first().map_or(root_dofs, |j| {
         multibody(&multibody_joints, j.handle).0.ndofs()
