@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
-use crate::env::{AntMazeConfig, LabelScheme, PointMazeConfig};
+use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig};
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
 use crate::mphrl::{AgentConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig};
@@ -184,7 +184,76 @@ fn ten_maze_v2(world: World, method: Method) -> TrainConfig {
     c
 }
 
-/// Every experiment, in the paper's order.
+/// 8-Pickup&Place (the paper's section 5.1.2): the eight tasks in order, Table 1's
+/// pick-and-place setting (24 actors × 1536 steps, gating learning rate 3e-2 on the source
+/// task), hand-designed primitives σ 0 inside their stage and 0.5 outside, threshold 75 %.
+fn pick_place(method: Method) -> TrainConfig {
+    let mut agent = agent(method, LabelScheme::BoxStage, World::Ant);
+    agent.ppo.actors = 24;
+    agent.ppo.steps_per_actor = 1536;
+    agent.gating.lr_source = 3e-2;
+    TrainConfig {
+        name: String::new(),
+        seed: 0,
+        threads: None,
+        env: EnvConfig::PickPlace {
+            tasks: (0..8).map(|k| format!("task-{k}")).collect(),
+            config: PickPlaceConfig::default(),
+        },
+        agent,
+        lifelong: LifelongConfig {
+            task_budget: 30_000_000,
+            success_threshold: 0.75,
+            ..LifelongConfig::default()
+        },
+    }
+}
+
+/// 8-Pickup&Place MPHRL with the label scheme `labels` (the model-diversity table).
+fn pick_place_labels(labels: LabelScheme) -> TrainConfig {
+    let mut c = pick_place(Method::Mphrl);
+    c.agent.labels = labels;
+    c
+}
+
+/// The pick-and-place experiments (the arm only: no world prefix; `build` ignores it).
+static PICK_PLACE: &[Experiment] = &[
+    Experiment {
+        name: "8-pick-place-mphrl",
+        description:
+            "lifelong (Fig. 3b): MPHRL, 12 primitives (box × stage), the stacker's 8-Pickup&Place",
+        build: |_| pick_place(Method::Mphrl),
+    },
+    Experiment {
+        name: "8-pick-place-ppo",
+        description: "lifelong (Fig. 3b): PPO baseline re-initialized per task, 8-Pickup&Place",
+        build: |_| pick_place(Method::Ppo),
+    },
+    Experiment {
+        name: "8-pick-place-noise-5-20",
+        description: "model noise (section 5.3.1): σ inside 5 / outside 20, 8-Pickup&Place",
+        build: |_| {
+            let mut c = pick_place(Method::Mphrl);
+            c.agent.primitives = PrimitivesConfig::HandDesigned {
+                sigma_inside: 5.0,
+                sigma_outside: 20.0,
+            };
+            c
+        },
+    },
+    Experiment {
+        name: "8-pick-place-box-only",
+        description: "model diversity (Table 2) Box-only: one primitive per box (2)",
+        build: |_| pick_place_labels(LabelScheme::Box),
+    },
+    Experiment {
+        name: "8-pick-place-action-only",
+        description: "model diversity (Table 2) Action-only: one primitive per stage (6)",
+        build: |_| pick_place_labels(LabelScheme::Stage),
+    },
+];
+
+/// Every maze experiment, in the paper's order.
 static EXPERIMENTS: &[Experiment] = &[
     Experiment {
         name: "l-maze-mphrl",
@@ -350,6 +419,12 @@ pub fn presets() -> Vec<Preset> {
             experiment: e,
         }));
     }
+    all.extend(PICK_PLACE.iter().map(|e| Preset {
+        name: e.name.to_string(),
+        description: e.description.to_string(),
+        world: World::Ant,
+        experiment: e,
+    }));
     all
 }
 
@@ -368,7 +443,7 @@ mod tests {
     #[test]
     fn every_preset_validates_and_names_its_config() {
         let all = presets();
-        assert_eq!(all.len(), 1 + 2 * EXPERIMENTS.len());
+        assert_eq!(all.len(), 1 + 2 * EXPERIMENTS.len() + PICK_PLACE.len());
         let mut names: Vec<&str> = all.iter().map(|p| p.name.as_str()).collect();
         names.sort_unstable();
         names.dedup();
@@ -377,9 +452,9 @@ mod tests {
             let c = p.config();
             c.validate(&p.name).unwrap();
             assert_eq!(c.name, p.name);
-            for t in c.env.tasks() {
-                assert!(t.exists(), "{}: {} missing", p.name, t.display());
-            }
+            c.env
+                .load_tasks()
+                .unwrap_or_else(|e| panic!("{}: {e}", p.name));
         }
     }
 
@@ -396,8 +471,8 @@ mod tests {
         );
         assert_eq!(noise.lifelong, base.lifelong);
         let exp = preset("ant-10-maze-experience-6").unwrap();
-        assert_eq!(exp.env.tasks().len(), 6 + 5);
-        assert_eq!(exp.env.tasks()[6], base.env.tasks()[0]);
+        assert_eq!(exp.env.num_tasks(), 6 + 5);
+        assert_eq!(exp.env.task_ids()[6], base.env.task_ids()[0]);
         assert_eq!(exp.lifelong.relearn_from, Some(6));
         assert_eq!(exp.lifelong.task_budget, 30_000_000);
         let v2 = preset("point-10-maze-v2-ppo").unwrap();

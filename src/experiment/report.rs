@@ -30,11 +30,11 @@ pub enum ReportError {
         /// A run directory.
         first: String,
         /// Its task files.
-        first_tasks: Vec<PathBuf>,
+        first_tasks: Vec<String>,
         /// A run directory with other tasks.
         second: String,
         /// Its task files.
-        second_tasks: Vec<PathBuf>,
+        second_tasks: Vec<String>,
     },
     /// Two run directories of one group have the same seed.
     #[error("{first} and {second}: both are seed {seed} of `{group}`; give each run once")]
@@ -256,8 +256,9 @@ impl std::fmt::Display for Ratio {
 }
 
 /// The maze's name, or its file when it cannot be read from here.
-fn maze_name(file: &Path) -> String {
-    Maze::from_file(file).map_or_else(|_| file.display().to_string(), |m| m.name().to_string())
+/// A task's name: the maze's name for a maze file, else the id itself (pick-and-place).
+fn task_name(id: &str) -> String {
+    Maze::from_file(id).map_or_else(|_| id.to_string(), |m| m.name().to_string())
 }
 
 /// Points of the common timestep grid of the curves.
@@ -280,12 +281,12 @@ impl Report {
         let first = runs.first().ok_or(ReportError::NoRuns)?.clone();
         let mut groups: Vec<Group> = Vec::new();
         for r in runs {
-            if r.task_files != first.task_files {
+            if r.task_ids != first.task_ids {
                 return Err(ReportError::Tasksets {
                     first: first.dir.display().to_string(),
-                    first_tasks: first.task_files.clone(),
+                    first_tasks: first.task_ids.clone(),
                     second: r.dir.display().to_string(),
-                    second_tasks: r.task_files.clone(),
+                    second_tasks: r.task_ids.clone(),
                 });
             }
             match groups.iter_mut().find(|g| g.name == r.config.name) {
@@ -308,13 +309,13 @@ impl Report {
             }
         }
         groups.sort_by_key(|g| g.method != Method::Mphrl);
-        let tasks = (0..first.task_files.len())
+        let tasks = (0..first.task_ids.len())
             .map(|k| {
                 let name = groups
                     .iter()
                     .flat_map(|g| &g.runs)
                     .find_map(|r| r.tasks.get(k).map(|t| t.name.clone()))
-                    .unwrap_or_else(|| maze_name(&first.task_files[k]));
+                    .unwrap_or_else(|| task_name(&first.task_ids[k]));
                 format!("{} ({name})", k + 1)
             })
             .collect();

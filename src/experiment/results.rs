@@ -77,8 +77,8 @@ pub struct RunResults {
     pub dir: PathBuf,
     /// The run's resolved configuration.
     pub config: TrainConfig,
-    /// The task files (`env.tasks`), in order.
-    pub task_files: Vec<PathBuf>,
+    /// The tasks as the configuration names them (`env.tasks`: maze files or task names).
+    pub task_ids: Vec<String>,
     /// The finished tasks, in order.
     pub tasks: Vec<TaskRecord>,
     /// The learning curve, one point per iteration.
@@ -96,7 +96,7 @@ impl RunResults {
             });
         }
         let config = TrainConfig::from_file(&config_path)?;
-        let task_files = config.env.tasks().to_vec();
+        let task_ids = config.env.task_ids();
         let tasks = match read_optional(&dir.join("tasks.csv"))? {
             Some(text) => parse_tasks(&text, &dir.join("tasks.csv"))?,
             None => Vec::new(),
@@ -108,7 +108,7 @@ impl RunResults {
         Ok(Self {
             dir: dir.to_path_buf(),
             config,
-            task_files,
+            task_ids,
             tasks,
             curve,
         })
@@ -117,7 +117,7 @@ impl RunResults {
     /// Whether the run has finished, or where it is.
     pub fn status(&self) -> RunStatus {
         let task = self.tasks.len();
-        if crate::lifelong::run_over(&self.tasks, self.task_files.len(), &self.config.lifelong) {
+        if crate::lifelong::run_over(&self.tasks, self.task_ids.len(), &self.config.lifelong) {
             return RunStatus::Finished;
         }
         let task_timesteps = self

@@ -390,7 +390,7 @@ fn run_one(program: &Path, r: &SweepRun, options: &SweepOptions) -> Outcome {
             Ok(results) => match results.status() {
                 RunStatus::Finished => Outcome::Done {
                     solved: results.tasks.iter().filter(|t| t.solved).count(),
-                    tasks: results.task_files.len(),
+                    tasks: results.task_ids.len(),
                     timesteps: results.total_timesteps(),
                 },
                 RunStatus::InProgress { .. } => Outcome::Stopped {

@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::maze::{draw_maze_on, maze_figure_size, MazeChart};
-use super::{bundled_font_registered, render, Figure, RenderError};
+use super::{render, write_gif, Figure, RenderError};
 use crate::env::Env;
 use crate::maze::Maze;
 use crate::mphrl::Agent;
@@ -298,57 +298,42 @@ pub fn draw_decomposition(
 }
 
 /// An animated GIF of `trace` over `maze`: one frame per recorded frame of shapes
-/// ([`record_episode`]'s `frame_every`), `delay_ms` apart, then a pause on the last.
+/// ([`record_episode`]'s `frame_every`), `delay_ms` apart, then about a second on the last.
 pub fn write_episode_gif(
     maze: &Maze,
     trace: &EpisodeTrace,
     out: &Path,
     delay_ms: u32,
 ) -> Result<(), RenderError> {
-    let file = out.display().to_string();
-    if !bundled_font_registered() {
-        return Err(RenderError::Font { file });
-    }
-    let draw_error = |e: String| RenderError::Draw {
-        file: file.clone(),
-        message: e,
+    let mut frames: Vec<usize> = (0..trace.steps.len())
+        .filter(|&t| trace.steps[t].shapes.is_some())
+        .collect();
+    let Some(&last) = frames.last() else {
+        return Err(RenderError::Draw {
+            file: out.display().to_string(),
+            message: "the episode recorded no frames (frame_every was none)".into(),
+        });
     };
-    let partial = super::partial_path(out);
-    let size = maze_figure_size(maze);
-    let result = (|| -> Result<(), String> {
-        let area = BitMapBackend::gif(&partial, size, delay_ms)
-            .map_err(|e| e.to_string())?
-            .into_drawing_area();
-        let frames: Vec<usize> = (0..trace.steps.len())
-            .filter(|&t| trace.steps[t].shapes.is_some())
-            .collect();
-        if frames.is_empty() {
-            return Err("the episode recorded no frames (frame_every was none)".into());
-        }
-        let last = *frames.last().expect("not empty");
-        // Hold the last frame for about a second.
-        let hold = (1000 / delay_ms.max(1)).max(1) as usize;
-        for t in frames.into_iter().chain(std::iter::repeat_n(last, hold)) {
-            let figure = EpisodeFigure {
+    frames.extend(std::iter::repeat_n(
+        last,
+        (1000 / delay_ms.max(1)).max(1) as usize,
+    ));
+    let (w, h) = maze_figure_size(maze);
+    write_gif(
+        out,
+        (w, h + CAPTION_HEIGHT),
+        delay_ms,
+        frames.len(),
+        |i, area| {
+            let t = frames[i];
+            EpisodeFigure {
                 maze,
                 trace,
                 upto: t + 1,
                 shapes: trace.steps[t].shapes.as_deref(),
-            };
-            figure.draw(&area).map_err(|e| e.to_string())?;
-            area.present().map_err(|e| e.to_string())?;
-        }
-        Ok(())
-    })()
-    .map_err(draw_error)
-    .and_then(|()| {
-        std::fs::rename(&partial, out).map_err(|error| RenderError::Io {
-            file: file.clone(),
-            error,
-        })
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    result
+            }
+            .draw(area)
+            .map_err(|e| e.to_string())
+        },
+    )
 }

@@ -1,6 +1,9 @@
-//! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension, with a
+//! Pictures drawn with plotters: PNG or SVG, chosen by the output file's extension (and
+//! animated GIFs, [`animation`]), with a
 //! bundled font (DejaVu Sans, `assets/fonts/`) so that no system font or C library is needed.
 
+pub mod animation;
+pub mod arm;
 pub mod curves;
 pub mod episode;
 pub mod maze;
@@ -14,6 +17,8 @@ use plotters::prelude::{
 };
 use plotters::style::{register_font, FontStyle};
 
+pub use animation::{write_gif, FrameArea};
+pub use arm::{draw_side_view, SideView};
 pub use episode::{draw_decomposition, record_episode, write_episode_gif, EpisodeTrace};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
@@ -104,17 +109,23 @@ pub fn render(figure: &impl Figure, out: &Path) -> Result<(), RenderError> {
             figure,
         ),
     };
+    finish(drawn, &partial, out)
+}
+
+/// Moves the picture drawn into `partial` to `out` if `drawn` succeeded; removes it if not.
+fn finish(drawn: Result<(), String>, partial: &Path, out: &Path) -> Result<(), RenderError> {
+    let file = out.display().to_string();
     let result = drawn
         .map_err(|message| RenderError::Draw {
             file: file.clone(),
             message,
         })
         .and_then(|()| {
-            std::fs::rename(&partial, out).map_err(|error| RenderError::Io { file, error })
+            std::fs::rename(partial, out).map_err(|error| RenderError::Io { file, error })
         });
     if result.is_err() {
         // The partial file is useless; failing to remove it changes nothing for the caller.
-        let _ = std::fs::remove_file(&partial);
+        let _ = std::fs::remove_file(partial);
     }
     result
 }

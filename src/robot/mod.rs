@@ -8,6 +8,7 @@
 //! [`RobotHandles`]. Units are SI (m, kg, s, rad); Rapier's world frame is z up.
 
 pub mod ant;
+pub mod stacker;
 pub mod urdf;
 
 use std::fmt::Write as _;
@@ -17,8 +18,8 @@ use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 pub use urdf::{
-    ActuatorModel, Collision, Geometry, Inertial, JointKind, JointModel, LinkModel, RobotExtras,
-    RobotModel,
+    ActuatorModel, Collision, CouplingModel, CouplingSpec, Geometry, Inertial, JointKind,
+    JointModel, JointSpring, LinkModel, RobotExtras, RobotModel,
 };
 
 /// Everything that can go wrong loading or inserting a robot. Every message
@@ -334,6 +335,28 @@ pub fn insert(
             mb.armature_mut()[joint.dof] = joint.armature;
             mb.frictions_mut()[joint.dof] = joint.friction;
         }
+        let axis = |k: usize| coordinate_index(model.joints[k].kind);
+        for (k, &id) in link_ids.iter().enumerate() {
+            if let Some(spring) = model.joints[k].spring {
+                mb.link_mut(id)
+                    .expect("link of an inserted joint")
+                    .joint
+                    .set_spring(axis(k), spring.stiffness as f32, spring.rest as f32);
+            }
+        }
+        for c in &model.couplings {
+            // Joint coordinates start at 0, where the coupling holds with no offset.
+            mb.add_dof_coupling(MultibodyDofCoupling {
+                link1: link_ids[c.leader],
+                dof1: 0,
+                axis1: axis(c.leader),
+                link2: link_ids[c.follower],
+                dof2: 0,
+                axis2: axis(c.follower),
+                coeff: c.ratio as f32,
+                offset: 0.0,
+            });
+        }
     }
 
     Ok(RobotHandles {
@@ -584,6 +607,25 @@ pub fn describe(path: &Path) -> Result<String, RobotError> {
         .map(|a| robot.joints[a.joint].name.as_str())
         .collect();
     let _ = writeln!(s, "\nactuators (action order): {}", order.join(", "));
+    for c in &model.couplings {
+        let name = |k: usize| model.joints[k].name.as_str();
+        let _ = writeln!(
+            s,
+            "coupling: {} = {} × {}",
+            name(c.follower),
+            c.ratio,
+            name(c.leader)
+        );
+    }
+    for joint in &model.joints {
+        if let Some(spring) = joint.spring {
+            let _ = writeln!(
+                s,
+                "spring: {} stiffness {} toward {}",
+                joint.name, spring.stiffness, spring.rest
+            );
+        }
+    }
     let root_dofs = if options.fixed_base { 0 } else { 6 };
     let ndofs = robot.joints.first().map_or(root_dofs, |j| {
         multibody(&multibody_joints, j.handle).0.ndofs()

@@ -1,0 +1,51 @@
+#!/bin/sh
+# Rebuilds results/ from run directories.
+#
+#   results/make.sh [RUNS]   (run from the crate directory; RUNS defaults to `runs`)
+#
+# The runs come from `mphrl sweep PRESET... --seeds 0..5 --out RUNS` (see README.md,
+# "Reproducing the paper"). Each finished or interrupted run's config.toml, tasks.csv and
+# metrics.csv are copied to results/runs/PRESET/seed-S/ (small; checkpoints stay behind),
+# then `mphrl report` writes one table and one figure per experiment from those copies,
+# so the reports can be remade from the committed files alone with `results/make.sh results/runs`.
+set -e
+RUNS=${1:-runs}
+MPHRL=${MPHRL:-target/release/mphrl}
+if [ "$RUNS" != results/runs ]; then
+  for d in "$RUNS"/*/seed-*; do
+    [ -f "$d/config.toml" ] || continue
+    dest=results/runs/$(basename "$(dirname "$d")")/$(basename "$d")
+    mkdir -p "$dest"
+    for f in config.toml tasks.csv metrics.csv; do
+      [ -f "$d/$f" ] && cp "$d/$f" "$dest/"
+    done
+  done
+fi
+report() { # report NAME PRESET...
+  name=$1; shift
+  dirs=""
+  for p in "$@"; do
+    for d in results/runs/"$p"/seed-*; do [ -f "$d/config.toml" ] && dirs="$dirs $d"; done
+  done
+  [ -n "$dirs" ] || { echo "$name: no runs yet"; return; }
+  # shellcheck disable=SC2086
+  "$MPHRL" report $dirs --out "results/$name" > /dev/null && echo "results/$name"
+}
+for w in point ant; do
+  report $w-l-maze $w-l-maze-mphrl $w-l-maze-ppo
+  report $w-d-maze $w-d-maze-mphrl $w-d-maze-ppo
+  report $w-10-maze $w-10-maze-mphrl $w-10-maze-ppo
+  for x in a b c d e; do report $w-10-maze-noise-$x $w-10-maze-noise-$x $w-10-maze-ppo; done
+  report $w-10-maze-corner-confusion $w-10-maze-corner-confusion $w-10-maze-ppo
+  for x in extra hv-corridors velocity; do report $w-10-maze-$x $w-10-maze-$x $w-10-maze-ppo; done
+  report $w-10-maze-oracle $w-10-maze-oracle
+  report $w-10-maze-gating-transfer $w-10-maze-gating-transfer $w-10-maze-ppo
+  report $w-10-maze-subpolicy-reinit $w-10-maze-subpolicy-reinit $w-10-maze-ppo
+  report $w-10-maze-coupled $w-10-maze-coupled
+  report $w-10-maze-experience-10 $w-10-maze-experience-10
+  report $w-10-maze-experience-6 $w-10-maze-experience-6
+  report $w-10-maze-v2 $w-10-maze-v2-mphrl $w-10-maze-v2-ppo
+  report $w-10-maze-v2-learned $w-10-maze-v2-learned $w-10-maze-v2-ppo
+done
+# PNG copies only for the headline figures (the SVGs hold every figure and are smaller).
+find results -name curves.png ! -path "*-10-maze/*" ! -path "*pick-place*" -delete
