@@ -87,23 +87,10 @@ pub struct LearningCurves {
     pub series: Vec<CurveSeries>,
 }
 
-/// Colours of the groups in order (MPHRL groups come first in a report).
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
 const WIDTH: u32 = 1000;
 const PANEL_HEIGHT: u32 = 360;
 const TITLE_HEIGHT: u32 = 40;
 const CAPTION_LINE: u32 = 20;
-
-fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
-}
 
 impl LearningCurves {
     fn x_max(&self) -> f64 {
@@ -149,7 +136,7 @@ impl LearningCurves {
             .light_line_style(RGBColor(240, 240, 240))
             .draw()?;
         for (i, s) in self.series.iter().enumerate() {
-            let c = color(i);
+            let c = super::series_color(i);
             let b = band(s);
             for seg in b.segments() {
                 let upper = seg.clone().map(|k| (b.x[k], b.hi[k]));

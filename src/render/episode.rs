@@ -11,27 +11,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::maze::{draw_maze_on, maze_figure_size, MazeChart};
-use super::{render, write_gif, Figure, RenderError};
+use super::{render, series_color, write_gif, Figure, RenderError};
 use crate::env::Env;
 use crate::maze::Maze;
 use crate::mphrl::Agent;
 use crate::sim::Shape;
 
-/// Colours of subpolicies 1..=12 (Tableau 10, then two more).
-pub const SUBPOLICY_COLORS: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    RGBColor(0, 0, 128),
-    RGBColor(128, 64, 0),
-];
 const BODY_COLOR: RGBColor = RGBColor(90, 60, 30);
 
 /// One step of a recorded episode.
@@ -152,7 +137,7 @@ fn draw_path<DB: DrawingBackend>(
         prev = s.position;
         PathElement::new(
             vec![(from[0], from[1]), (s.position[0], s.position[1])],
-            SUBPOLICY_COLORS[s.subpolicy % SUBPOLICY_COLORS.len()].stroke_width(3),
+            series_color(s.subpolicy).stroke_width(3),
         )
     });
     chart.draw_series(segments)?;
@@ -211,7 +196,7 @@ fn draw_legend<'a, DB: DrawingBackend + 'a>(
     trace: &EpisodeTrace,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     for (k, share) in trace.shares().into_iter().enumerate() {
-        let c = SUBPOLICY_COLORS[k % SUBPOLICY_COLORS.len()];
+        let c = series_color(k);
         chart
             .draw_series(std::iter::empty::<Circle<(f32, f32), u32>>())?
             .label(format!("subpolicy {} ({:.0} %)", k + 1, 100.0 * share))

@@ -22,6 +22,30 @@ pub use arm::{draw_side_view, SideView};
 pub use episode::{draw_decomposition, record_episode, write_episode_gif, EpisodeTrace};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
+/// Colours of data series (subpolicies, report groups): Tableau 10, then two more.
+const PALETTE: [plotters::style::RGBColor; 12] = {
+    use plotters::style::RGBColor as C;
+    [
+        C(31, 119, 180),
+        C(214, 39, 40),
+        C(44, 160, 44),
+        C(255, 127, 14),
+        C(148, 103, 189),
+        C(140, 86, 75),
+        C(227, 119, 194),
+        C(127, 127, 127),
+        C(188, 189, 34),
+        C(23, 190, 207),
+        C(0, 0, 128),
+        C(128, 64, 0),
+    ]
+};
+
+/// The colour of series `i` (cycling after 12).
+pub fn series_color(i: usize) -> plotters::style::RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
 /// The font plotters' "sans-serif" family resolves to.
 static BUNDLED_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
