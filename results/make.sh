@@ -47,5 +47,9 @@ for w in point ant; do
   report $w-10-maze-v2 $w-10-maze-v2-mphrl $w-10-maze-v2-ppo
   report $w-10-maze-v2-learned $w-10-maze-v2-learned $w-10-maze-v2-ppo
 done
+report 8-pick-place 8-pick-place-mphrl 8-pick-place-ppo
+report 8-pick-place-noise-5-20 8-pick-place-noise-5-20 8-pick-place-ppo
+report 8-pick-place-box-only 8-pick-place-box-only 8-pick-place-ppo
+report 8-pick-place-action-only 8-pick-place-action-only 8-pick-place-ppo
 # PNG copies only for the headline figures (the SVGs hold every figure and are smaller).
 find results -name curves.png ! -path "*-10-maze/*" ! -path "*pick-place*" -delete

@@ -576,3 +576,65 @@ fn pick_place_bad_input_gets_clear_errors() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("finite"), "{err}");
 }
+
+#[test]
+fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
+    let dir = scratch("pp-run");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("pp.toml");
+    std::fs::write(
+        &config,
+        "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [\"task-0\"]\n\
+         [agent]\nlabels = \"box-stage\"\n[agent.ppo]\nactors = 2\nsteps_per_actor = 64\nminibatch_per_actor = 32\n",
+    )
+    .unwrap();
+    let run = dir.join("run");
+    let out = mphrl(&[
+        "train",
+        config.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--max-steps",
+        "128",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let gif = dir.join("episode.gif");
+    let r = run.to_str().unwrap();
+    let out = mphrl(&[
+        "render",
+        r,
+        "--task",
+        "0",
+        "--out",
+        gif.to_str().unwrap(),
+        "--frame-every",
+        "100",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("subpolicy shares 1:"));
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+    // A maze instead of a task, or a still picture, is a clear error.
+    for args in [
+        vec!["render", r, "--maze", "mazes/l-maze.toml", "--out", "x.gif"],
+        vec!["render", r, "--task", "0", "--out", "x.png"],
+    ] {
+        let out = mphrl(&args);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("give --task") || err.contains("side-view GIF"),
+            "{err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -33,7 +33,7 @@ fn with_the_oracle_each_step_is_taken_by_the_subpolicy_of_its_corridor() {
     let agent = oracle_agent();
     let mut env = PointMaze::new(maze.clone(), PointMazeConfig::default());
     let frames = 50;
-    let trace = record_episode(&agent, &mut env, 11, Some(frames));
+    let trace = record_episode(&agent, &mut env, 11, Some(frames), |_, _| {});
     assert!(!trace.steps.is_empty());
     assert_eq!(trace.subpolicies, LabelScheme::Corridor.num_labels());
     let mut before = trace.start;
@@ -58,7 +58,7 @@ fn the_decomposition_picture_and_the_gif_are_valid_files() {
     let maze = d_maze();
     let agent = oracle_agent();
     let mut env = PointMaze::new(maze.clone(), PointMazeConfig::default());
-    let trace = record_episode(&agent, &mut env, 5, Some(100));
+    let trace = record_episode(&agent, &mut env, 5, Some(100), |_, _| {});
     let png = scratch("dec.png");
     draw_decomposition(&maze, &trace, &png).unwrap();
     assert_eq!(&std::fs::read(&png).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
@@ -80,7 +80,7 @@ fn the_decomposition_picture_and_the_gif_are_valid_files() {
     assert_eq!(blocks, recorded + 10);
 
     // A trace without frames cannot be animated: an error naming the file, no file left.
-    let stills = record_episode(&agent, &mut env, 5, None);
+    let stills = record_episode(&agent, &mut env, 5, None, |_, _| {});
     let none = scratch("none.gif");
     let err = write_episode_gif(&maze, &stills, &none, 100)
         .unwrap_err()

@@ -163,9 +163,12 @@ enum Command {
     Render {
         /// A run's checkpoint.bin, or its run directory.
         checkpoint: PathBuf,
-        /// The maze to run the episode in.
-        #[arg(long)]
-        maze: PathBuf,
+        /// Maze runs: the maze to run the episode in.
+        #[arg(long, required_unless_present = "task")]
+        maze: Option<PathBuf>,
+        /// Pick-and-place runs: the task (0-7 or task-N); the output is a side-view GIF.
+        #[arg(long, conflicts_with = "maze")]
+        task: Option<String>,
         /// Output picture: .png or .svg (the decomposition) or .gif (the animated episode).
         #[arg(long)]
         out: PathBuf,
@@ -369,10 +372,18 @@ fn run(cli: Cli) -> Result<()> {
         Command::Render {
             checkpoint,
             maze,
+            task,
             out,
             seed,
             frame_every,
-        } => render(&checkpoint, &maze, &out, seed, frame_every),
+        } => render(
+            &checkpoint,
+            maze.as_deref(),
+            task.as_deref(),
+            &out,
+            seed,
+            frame_every,
+        ),
         Command::Sweep {
             what,
             seeds,
@@ -458,45 +469,83 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
 }
 
 /// `mphrl render`.
-fn render(checkpoint: &Path, maze: &Path, out: &Path, seed: u64, frame_every: usize) -> Result<()> {
+fn render(
+    checkpoint: &Path,
+    maze: Option<&Path>,
+    task: Option<&str>,
+    out: &Path,
+    seed: u64,
+    frame_every: usize,
+) -> Result<()> {
+    use mphrl::env::Env;
+    use mphrl::experiment::EnvConfig;
     use mphrl::render::{draw_decomposition, record_episode, write_episode_gif};
     let (config, agent) = mphrl::lifelong::load_checkpoint(checkpoint)?;
-    if matches!(config.env, mphrl::experiment::EnvConfig::PickPlace { .. }) {
-        bail!(
-            "{}: a pick-and-place run; `render` draws maze runs (the arm's side view of the scripted expert: `mphrl expert --gif`)",
-            checkpoint.display()
-        );
-    }
-    let maze = Maze::from_file(maze)?;
-    let mut env = config
-        .env
-        .build(&mphrl::experiment::config::Task::Maze(Box::new(
-            maze.clone(),
-        )));
-    if env.observation_dim() != agent.obs_dim || env.action_dim() != agent.act_dim {
-        bail!(
-            "{}: the agent takes {} observations and {} actions, this environment {} and {}",
-            checkpoint.display(),
-            agent.obs_dim,
-            agent.act_dim,
-            env.observation_dim(),
-            env.action_dim()
-        );
-    }
+    let fits = |obs: usize, act: usize| -> Result<()> {
+        if obs != agent.obs_dim || act != agent.act_dim {
+            bail!(
+                "{}: the agent takes {} observations and {} actions, this environment {obs} and {act}",
+                checkpoint.display(),
+                agent.obs_dim,
+                agent.act_dim,
+            );
+        }
+        Ok(())
+    };
     let gif = out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
-    let trace = record_episode(
-        &agent,
-        &mut *env,
-        seed,
-        Some(if gif { frame_every } else { usize::MAX }),
-    );
-    if gif {
-        write_episode_gif(&maze, &trace, out, 50)?;
+    let trace = if let EnvConfig::PickPlace { config: pp, .. } = &config.env {
+        let Some(task) = task else {
+            bail!(
+                "{}: a pick-and-place run: give --task",
+                checkpoint.display()
+            );
+        };
+        if !gif {
+            bail!(
+                "{}: pick-and-place episodes are drawn as a side-view GIF (.gif)",
+                out.display()
+            );
+        }
+        let task = parse_task(task, "--task")?;
+        let mut env = mphrl::env::PickPlace::new(task, pp.clone());
+        fits(env.observation_dim(), env.action_dim())?;
+        let mut frames = Vec::new();
+        let trace = record_episode(&agent, &mut env, seed, Some(frame_every), |env, step| {
+            let stage = env.stage().map_or("done", |s| s.name());
+            let caption = format!(
+                "{}  drop {}/{}  {stage}  subpolicy {}",
+                task.name(),
+                env.drops_done(),
+                task.drops().len(),
+                step.subpolicy + 1
+            );
+            frames.push(mphrl::render::ArmFrame::of(env, caption));
+        });
+        let delay = (pp.sim.env_dt() * frame_every as f32 * 1000.0) as u32;
+        mphrl::render::write_pick_place_gif(task, pp, &frames, delay, out)?;
+        trace
     } else {
-        draw_decomposition(&maze, &trace, out)?;
-    }
+        let Some(maze) = maze else {
+            bail!("{}: a maze run: give --maze", checkpoint.display());
+        };
+        let maze = Maze::from_file(maze)?;
+        let mut env = config
+            .env
+            .build(&mphrl::experiment::config::Task::Maze(Box::new(
+                maze.clone(),
+            )));
+        fits(env.observation_dim(), env.action_dim())?;
+        let every = if gif { frame_every } else { usize::MAX };
+        let trace = record_episode(&agent, &mut *env, seed, Some(every), |_, _| {});
+        if gif {
+            write_episode_gif(&maze, &trace, out, 50)?;
+        } else {
+            draw_decomposition(&maze, &trace, out)?;
+        }
+        trace
+    };
     let shares: Vec<String> = trace
         .shares()
         .iter()
@@ -786,8 +835,7 @@ fn expert(
     gif: Option<PathBuf>,
     actions_out: Option<PathBuf>,
 ) -> Result<()> {
-    use mphrl::env::stacker::{target_position, BOX_HALF};
-    use mphrl::env::{PickPlace, PickPlaceConfig};
+    use mphrl::env::PickPlaceConfig;
     use mphrl::replay::PickPlaceRow;
     const FRAME_EVERY: usize = 5;
     let task = parse_task(task, "--task")?;
@@ -804,7 +852,6 @@ fn expert(
         ));
         actions.push(action.map(|a| a.to_string()).to_vec());
         if rows.len() % FRAME_EVERY == 1 {
-            let target = env.current_drop().map(|d| target_position(d.slot, d.level));
             let stage = env.stage().map_or("done", |s| s.name());
             let caption = format!(
                 "{} seed {seed}  step {}  drop {}/{}  {stage}",
@@ -813,7 +860,7 @@ fn expert(
                 env.drops_done(),
                 task.drops().len()
             );
-            frames.push((env.stacker().state(), target, caption));
+            frames.push(mphrl::render::ArmFrame::of(env, caption));
         }
     });
     let verdict = if run.success { "solved" } else { "failed" };
@@ -838,21 +885,8 @@ fn expert(
         println!("wrote {}", path.display());
     }
     if let Some(path) = gif {
-        let mut env = PickPlace::new(task, config.clone());
         let delay = (config.sim.env_dt() * FRAME_EVERY as f32 * 1000.0) as u32;
-        mphrl::render::write_gif(&path, (360, 360), delay, frames.len(), |i, area| {
-            let (state, target, caption) = &frames[i];
-            env.stacker_mut().set_state(state);
-            let targets: Vec<[f32; 2]> = target.iter().copied().collect();
-            mphrl::render::draw_side_view(
-                area,
-                &env.stacker().world().physics,
-                &mphrl::render::SideView::STACKER,
-                &targets,
-                BOX_HALF,
-                caption,
-            )
-        })?;
+        mphrl::render::write_pick_place_gif(task, &config, &frames, delay, &path)?;
         println!("wrote {} ({} frames)", path.display(), frames.len());
     }
     if !run.success {

@@ -6,6 +6,8 @@ use plotters::prelude::*;
 use rapier3d::prelude::{PhysicsWorld, Pose, Vector};
 
 use super::animation::FrameArea;
+use crate::env::stacker::{target_position, StackerState, BOX_HALF};
+use crate::env::{PickPlace, PickPlaceConfig, PickPlaceTask};
 
 /// What part of the world the picture shows: x and z ranges (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,6 +133,54 @@ pub fn draw_side_view(
     ))
     .map_err(e)?;
     Ok(())
+}
+
+/// One frame of a pick-and-place animation: the stacker's state, the current target's
+/// centre (x, z) (m), if a drop is left, and the caption.
+#[derive(Clone, Debug)]
+pub struct ArmFrame {
+    /// The arm and boxes.
+    pub state: StackerState,
+    /// The current drop's target centre (x, z) (m).
+    pub target: Option<[f32; 2]>,
+    /// Text at the top left.
+    pub caption: String,
+}
+
+impl ArmFrame {
+    /// The frame of `env` as it is now.
+    pub fn of(env: &PickPlace, caption: String) -> Self {
+        Self {
+            state: env.stacker().state(),
+            target: env.current_drop().map(|d| target_position(d.slot, d.level)),
+            caption,
+        }
+    }
+}
+
+/// An animated side-view GIF (360 × 360 pixels) of `frames` of pick-and-place task `task`,
+/// `delay_ms` apart.
+pub fn write_pick_place_gif(
+    task: PickPlaceTask,
+    config: &PickPlaceConfig,
+    frames: &[ArmFrame],
+    delay_ms: u32,
+    out: &std::path::Path,
+) -> Result<(), super::RenderError> {
+    let mut env = PickPlace::new(task, config.clone());
+    super::write_gif(out, (360, 360), delay_ms, frames.len(), |i, area| {
+        let f = &frames[i];
+        env.stacker_mut().set_state(&f.state);
+        let targets: Vec<[f32; 2]> = f.target.iter().copied().collect();
+        draw_side_view(
+            area,
+            &env.stacker().world().physics,
+            &SideView::STACKER,
+            &targets,
+            BOX_HALF,
+            &f.caption,
+        )
+    })
 }
 
 #[cfg(test)]

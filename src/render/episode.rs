@@ -65,11 +65,14 @@ impl EpisodeTrace {
 /// Runs one episode of `agent` (its stochastic policy, as in training) in `env` from the
 /// initial state of `seed`, recording each step; every `frame_every` steps (and at the
 /// last step) the bodies' shapes are kept for an animation (`None`: never).
-pub fn record_episode(
+/// `on_frame(env, step)` is called at each frame step, after the step (for pictures that
+/// need more of the environment than its shapes).
+pub fn record_episode<E: Env + ?Sized>(
     agent: &Agent,
-    env: &mut dyn Env,
+    env: &mut E,
     seed: u64,
     frame_every: Option<usize>,
+    mut on_frame: impl FnMut(&E, &TraceStep),
 ) -> EpisodeTrace {
     let acting = agent.acting();
     let mut scratch = acting.scratch();
@@ -85,12 +88,16 @@ pub fn record_episode(
         let step = env.step(&action, &mut obs);
         let end = step.terminated || step.truncated || t + 1 == env.horizon();
         let frame = frame_every.is_some_and(|n| t % n.max(1) == 0 || end);
-        steps.push(TraceStep {
+        let record = TraceStep {
             position: step.info.position,
             subpolicy: k,
             reward: step.reward,
             shapes: frame.then(|| env.shapes()),
-        });
+        };
+        if frame {
+            on_frame(env, &record);
+        }
+        steps.push(record);
         if end {
             success = step.info.success;
             break;
