@@ -52,4 +52,4 @@ report 8-pick-place-noise-5-20 8-pick-place-noise-5-20 8-pick-place-ppo
 report 8-pick-place-box-only 8-pick-place-box-only 8-pick-place-ppo
 report 8-pick-place-action-only 8-pick-place-action-only 8-pick-place-ppo
 # PNG copies only for the headline figures (the SVGs hold every figure and are smaller).
-find results -name curves.png ! -path "*-10-maze/*" ! -path "*pick-place*" -delete
+find results \( -name curves.png -o -name tasks.png \) ! -path "*-10-maze/*" ! -path "*pick-place*" -delete

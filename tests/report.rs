@@ -182,7 +182,20 @@ fn means_stds_totals_and_the_ratio_by_hand() {
     assert!((ends[2] - 38000.0 / 3.0).abs() < 1e-9, "{ends:?}");
     let out = root.join("out");
     report.write(&out).unwrap();
-    for f in ["table.md", "table.csv", "curves.svg", "curves.png"] {
+    // The per-task bars hold each group's mean and std.
+    let bars = report.task_bars();
+    assert_eq!(bars.tasks, ["1", "2", "3"]);
+    let (mean, std) = bars.series[0].tasks[0].unwrap();
+    assert_eq!(mean, 2000.0);
+    assert!((std - (2.0f64 / 3.0).sqrt() * 1000.0).abs() < 1e-9, "{std}");
+    for f in [
+        "table.md",
+        "table.csv",
+        "curves.svg",
+        "curves.png",
+        "tasks.svg",
+        "tasks.png",
+    ] {
         assert!(std::fs::metadata(out.join(f)).unwrap().len() > 100, "{f}");
     }
     let svg = std::fs::read_to_string(out.join("curves.svg")).unwrap();
@@ -333,7 +346,14 @@ fn a_run_that_stopped_at_an_unsolved_task_is_finished() {
     .unwrap();
     let r = RunResults::load(&a).unwrap();
     assert_eq!(r.status(), RunStatus::Finished);
-    let md = Report::new(vec![r]).unwrap().markdown();
+    let report = Report::new(vec![r]).unwrap();
+    let bars = report.task_bars();
+    assert_eq!(
+        bars.series[0].tasks,
+        [Some((1000.0, 0.0)), None, None],
+        "no bar where none solved"
+    );
+    let md = report.markdown();
     assert!(md.contains("| 2 (10-Maze 02) | N/A |"), "{md}");
     assert!(md.contains("| 3 (10-Maze 03) | not reached |"), "{md}");
     assert!(!md.contains("| in progress"), "{md}");

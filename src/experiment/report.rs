@@ -10,6 +10,7 @@ use crate::io::write_atomic;
 use crate::maze::Maze;
 use crate::mphrl::Method;
 use crate::render::curves::{draw_curves, Band, CurveSeries, LearningCurves, TaskMarks};
+use crate::render::task_bars::{draw_task_bars, TaskBarSeries, TaskBars};
 use crate::render::RenderError;
 
 /// A report that cannot be made.
@@ -505,10 +506,46 @@ impl Report {
             })?;
         }
         let curves = self.curves();
-        for name in ["curves.svg", "curves.png"] {
-            draw_curves(&curves, &dir.join(name))?;
+        let bars = self.task_bars();
+        for ext in ["svg", "png"] {
+            draw_curves(&curves, &dir.join(format!("curves.{ext}")))?;
+            draw_task_bars(&bars, &dir.join(format!("tasks.{ext}")))?;
         }
         Ok(())
+    }
+
+    /// The per-task bar chart: each group's mean ± std timesteps to the threshold.
+    pub fn task_bars(&self) -> TaskBars {
+        let scale = self.scale();
+        TaskBars {
+            title: format!(
+                "Timesteps to the success threshold per task: {}",
+                self.groups
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" vs ")
+            ),
+            tasks: (1..=self.tasks.len()).map(|k| k.to_string()).collect(),
+            series: self
+                .groups
+                .iter()
+                .map(|g| TaskBarSeries {
+                    label: format!("{} ({} seeds)", g.name, g.runs.len()),
+                    tasks: (0..self.tasks.len())
+                        .map(|k| {
+                            let c = g.task_cell(k);
+                            c.mean().zip(c.std())
+                        })
+                        .collect(),
+                })
+                .collect(),
+            scale: if scale >= 1e6 {
+                (1e6, "millions")
+            } else {
+                (1e3, "thousands")
+            },
+        }
     }
 }
 

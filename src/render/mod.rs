@@ -7,6 +7,7 @@ pub mod arm;
 pub mod curves;
 pub mod episode;
 pub mod maze;
+pub mod task_bars;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
