@@ -4,6 +4,8 @@
 use mphrl::env::{AntMaze, AntMazeConfig, Env, LabelScheme, PointMaze, PointMazeConfig, VecEnv};
 use mphrl::maze::Maze;
 use mphrl::sim::{Lidar, LidarConfig, RayFrame, SimConfig, World};
+mod common;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -117,20 +119,7 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
             .map(|_| PointMaze::new(l_maze(), PointMazeConfig::default()))
             .collect();
         let mut v = VecEnv::new(envs, 7).with_threads(threads);
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let mut trace = Vec::new();
-        for _ in 0..600 {
-            let a: Vec<f32> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let steps = v.step(&a).to_vec();
-            trace.extend(steps.iter().map(|s| s.step.reward.to_bits()));
-            trace.extend(
-                v.actors()
-                    .iter()
-                    .flat_map(|a| a.observation())
-                    .map(|x| x.to_bits()),
-            );
-        }
-        trace
+        common::random_action_trace(&mut v, 600, 1)
     };
     assert_eq!(run(1), run(2));
 

@@ -10,6 +10,8 @@ use mphrl::env::{
 };
 use mphrl::expert::{gravity_torques, run_expert, JointPd};
 use mphrl::robot::{self, stacker};
+mod common;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -298,20 +300,7 @@ fn pick_place_runs_in_the_vec_env_independently_of_threads() {
             .map(|k| PickPlace::new(PickPlaceTask::new(k).unwrap(), config()))
             .collect();
         let mut v = VecEnv::new(envs, 11).with_threads(threads);
-        let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let mut trace = Vec::new();
-        for _ in 0..50 {
-            let a: Vec<f32> = (0..10).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let steps = v.step(&a).to_vec();
-            trace.extend(steps.iter().map(|s| s.step.reward.to_bits()));
-            trace.extend(
-                v.actors()
-                    .iter()
-                    .flat_map(|a| a.observation())
-                    .map(|x| x.to_bits()),
-            );
-        }
-        trace
+        common::random_action_trace(&mut v, 50, 2)
     };
     assert_eq!(run(1), run(2));
 }
