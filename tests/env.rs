@@ -195,20 +195,7 @@ fn saved_environment_states_continue_bit_identically() {
                 .for_each(|a| *a = rng.random_range(-1.0..1.0));
             env.step(&act, &mut obs);
         }
-        let saved = env.save_state();
-        let later: Vec<Vec<f32>> = (0..10)
-            .map(|_| {
-                env.step(&act, &mut obs);
-                obs.clone()
-            })
-            .collect();
-        env.reset(99, &mut obs);
-        env.load_state(&saved).unwrap();
-        for o in &later {
-            env.step(&act, &mut obs);
-            assert_eq!(&obs, o);
-        }
-        assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+        common::assert_saved_state_continues(&mut env, &act);
     }
     check(PointMaze::new(l_maze(), PointMazeConfig::default()));
     check(AntMaze::new(l_maze(), AntMazeConfig::default()));

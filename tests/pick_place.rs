@@ -315,20 +315,7 @@ fn saved_states_continue_bit_identically() {
     for _ in 0..30 {
         env.step(&act, &mut obs);
     }
-    let saved = env.save_state();
-    let later: Vec<Vec<f32>> = (0..10)
-        .map(|_| {
-            env.step(&act, &mut obs);
-            obs.clone()
-        })
-        .collect();
-    env.reset(99, &mut obs);
-    env.load_state(&saved).unwrap();
-    for o in &later {
-        env.step(&act, &mut obs);
-        assert_eq!(&obs, o);
-    }
-    assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+    common::assert_saved_state_continues(&mut env, &act);
 }
 
 #[test]

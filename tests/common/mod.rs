@@ -24,3 +24,24 @@ pub fn random_action_trace<E: Env>(v: &mut VecEnv<E>, steps: usize, seed: u64) -
     }
     trace
 }
+
+/// Saves `env`'s state, takes 10 more steps of `action`, restores the state after a reset
+/// and checks that the same 10 steps give bit-identical observations; a truncated state
+/// is an error.
+pub fn assert_saved_state_continues<E: Env>(env: &mut E, action: &[f32]) {
+    let mut obs = vec![0.0; env.observation_dim()];
+    let saved = env.save_state();
+    let later: Vec<Vec<f32>> = (0..10)
+        .map(|_| {
+            env.step(action, &mut obs);
+            obs.clone()
+        })
+        .collect();
+    env.reset(99, &mut obs);
+    env.load_state(&saved).unwrap();
+    for o in &later {
+        env.step(action, &mut obs);
+        assert_eq!(&obs, o);
+    }
+    assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+}
