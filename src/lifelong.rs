@@ -255,7 +255,9 @@ impl Run {
     pub fn resume(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
         let path = Self::checkpoint_path(dir);
         let ck = read_checkpoint(&path)?;
-        if ck.config != config.to_toml() {
+        let same = TrainConfig::from_toml_str(&ck.config, &path.display().to_string())
+            .is_ok_and(|c| c.same_experiment(&config));
+        if !same {
             return Err(file_error(
                 &path,
                 "was written by a run with another configuration (compare with config.toml beside it)",
@@ -285,6 +287,10 @@ impl Run {
                 .map_err(|e| file_error(&path, e))?;
             run.envs = Some(envs);
         }
+        // The same experiment, perhaps on another thread count: config.toml says which.
+        let config_path = dir.join("config.toml");
+        write_atomic(&config_path, run.config.to_toml().as_bytes())
+            .map_err(|e| file_error(&config_path, e))?;
         run.truncate_metrics()?;
         Ok(run)
     }

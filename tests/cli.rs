@@ -455,6 +455,21 @@ fn sweep_runs_resumes_skips_and_reports() {
         std::fs::read_to_string(done.join("train.log")).unwrap(),
         log_before
     );
+
+    // A finished run of another configuration is reported, not passed off as this one.
+    let config_path = done.join("config.toml");
+    let config = std::fs::read_to_string(&config_path).unwrap();
+    let edited = config.replace("success_threshold = 0.8", "success_threshold = 0.9");
+    assert_ne!(edited, config);
+    std::fs::write(&config_path, &edited).unwrap();
+    let out = sweep("12288");
+    assert!(!out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("seed 0: FAILED") && text.contains("another configuration"),
+        "{text}"
+    );
+    assert_eq!(std::fs::read_to_string(&config_path).unwrap(), edited);
     let _ = std::fs::remove_dir_all(&root);
 }
 

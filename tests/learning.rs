@@ -355,7 +355,10 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
             || run.state().total_timesteps >= 70_000
     );
     drop(run);
-    let mut run = Run::resume(config.clone(), &parts).unwrap();
+    // Resumed on another thread count: the same experiment, the same numbers.
+    let mut fewer_threads = config.clone();
+    fewer_threads.threads = Some(1);
+    let mut run = Run::resume(fewer_threads, &parts).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
 
     // Every metrics column but the wall-clock speed is identical.

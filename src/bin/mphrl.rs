@@ -524,7 +524,7 @@ fn render(
             frames.push(mphrl::render::ArmFrame::of(env, caption));
         });
         let delay = (pp.sim.env_dt() * frame_every as f32 * 1000.0) as u32;
-        mphrl::render::write_pick_place_gif(task, pp, &frames, delay, out)?;
+        mphrl::render::write_pick_place_gif(&frames, delay, out)?;
         trace
     } else {
         let Some(maze) = maze else {
@@ -886,7 +886,7 @@ fn expert(
     }
     if let Some(path) = gif {
         let delay = (config.sim.env_dt() * FRAME_EVERY as f32 * 1000.0) as u32;
-        mphrl::render::write_pick_place_gif(task, &config, &frames, delay, &path)?;
+        mphrl::render::write_pick_place_gif(&frames, delay, &path)?;
         println!("wrote {} ({} frames)", path.display(), frames.len());
     }
     if !run.success {

@@ -194,6 +194,20 @@ impl TrainConfig {
         toml::to_string(self).expect("a configuration serializes")
     }
 
+    /// Whether `self` and `other` describe the same experiment: equal but for `threads`,
+    /// which is where a run happens to execute, not what it computes (results are the same
+    /// for every thread count).
+    pub fn same_experiment(&self, other: &TrainConfig) -> bool {
+        let without_threads = |c: &TrainConfig| {
+            TrainConfig {
+                threads: None,
+                ..c.clone()
+            }
+            .to_toml()
+        };
+        without_threads(self) == without_threads(other)
+    }
+
     /// Checks values that parse but cannot run.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
         let bad = |message: String| {

@@ -4,7 +4,7 @@
 //! exactly it as a child process, so a grid can equally be spread over machines by an
 //! existing scheduler (a Slurm job array, GNU parallel) or run here `--jobs` at a time.
 //! Every command carries `--resume`: a rerun continues interrupted runs and skips
-//! finished ones.
+//! finished ones (a finished run of another configuration is reported, not skipped).
 
 use std::fs::OpenOptions;
 use std::io::Write;
@@ -135,7 +135,7 @@ impl Shard {
 }
 
 /// One run of a sweep.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SweepRun {
     /// The preset name or configuration file, as `mphrl train` takes it.
     pub what: String,
@@ -145,6 +145,8 @@ pub struct SweepRun {
     pub seed: u64,
     /// The run directory, `OUT/NAME/seed-S`.
     pub dir: PathBuf,
+    /// The configuration the run trains (the preset or file with `seed`).
+    pub config: TrainConfig,
 }
 
 /// What every run of a sweep is given.
@@ -183,40 +185,62 @@ impl SweepRun {
         self.dir.join("train.log")
     }
 
-    /// Whether the run directory holds a finished run.
-    pub fn finished(&self) -> bool {
-        RunResults::load(&self.dir).is_ok_and(|r| r.status() == RunStatus::Finished)
+    /// Whether the run directory holds a finished run: `Ok(false)` when it holds none or
+    /// one that is not finished; an error (the message) when it holds a finished run of
+    /// another configuration, which `--resume` would refuse and skipping would pass off
+    /// as this one.
+    pub fn finished(&self) -> Result<bool, String> {
+        match RunResults::load(&self.dir) {
+            Ok(r) if r.status() == RunStatus::Finished => {
+                if r.config.same_experiment(&self.config) {
+                    Ok(true)
+                } else {
+                    Err(format!(
+                        "{} holds a finished run of another configuration than {} seed {} \
+                         (compare its config.toml); move it away or choose another --out",
+                        self.dir.display(),
+                        self.what,
+                        self.seed
+                    ))
+                }
+            }
+            _ => Ok(false),
+        }
     }
 }
 
 /// The grid: every entry of `what` (preset names or configuration files) × every seed, in
 /// that order (entry-major), with directories under `out`.
 pub fn plan(what: &[String], seeds: &[u64], out: &Path) -> Result<Vec<SweepRun>, SweepError> {
-    let mut names: Vec<(String, &String)> = Vec::new();
+    let mut entries: Vec<(TrainConfig, &String)> = Vec::new();
     for w in what {
-        let name = match presets::preset(w) {
-            Some(c) => c.name,
-            None if Path::new(w).is_file() => TrainConfig::from_file(Path::new(w))?.name,
+        let config = match presets::preset(w) {
+            Some(c) => c,
+            None if Path::new(w).is_file() => TrainConfig::from_file(Path::new(w))?,
             None => return Err(SweepError::Unknown { what: w.clone() }),
         };
-        if let Some((_, first)) = names.iter().find(|(n, _)| *n == name) {
+        if let Some((_, first)) = entries.iter().find(|(c, _)| c.name == config.name) {
             return Err(SweepError::SameName {
-                dir: out.join(&name).display().to_string(),
-                name,
+                dir: out.join(&config.name).display().to_string(),
+                name: config.name,
                 first: (*first).clone(),
                 second: w.clone(),
             });
         }
-        names.push((name, w));
+        entries.push((config, w));
     }
-    Ok(names
+    Ok(entries
         .iter()
-        .flat_map(|(name, w)| {
+        .flat_map(|(config, w)| {
             seeds.iter().map(move |&seed| SweepRun {
                 what: (*w).clone(),
-                name: name.clone(),
+                name: config.name.clone(),
                 seed,
-                dir: out.join(name).join(format!("seed-{seed}")),
+                dir: out.join(&config.name).join(format!("seed-{seed}")),
+                config: TrainConfig {
+                    seed,
+                    ..config.clone()
+                },
             })
         })
         .collect())
@@ -336,15 +360,17 @@ pub fn run(
             scope.spawn(move || loop {
                 let index = next.fetch_add(1, Ordering::Relaxed);
                 let Some(r) = runs.get(index) else { break };
-                let outcome = if r.finished() {
-                    Outcome::Skipped
-                } else {
-                    // The receiver lives until every worker has ended.
-                    let _ = send.send(Event::Started {
-                        index,
-                        log: r.log_path(),
-                    });
-                    run_one(program, r, options)
+                let outcome = match r.finished() {
+                    Ok(true) => Outcome::Skipped,
+                    Err(message) => Outcome::Failed { message },
+                    Ok(false) => {
+                        // The receiver lives until every worker has ended.
+                        let _ = send.send(Event::Started {
+                            index,
+                            log: r.log_path(),
+                        });
+                        run_one(program, r, options)
+                    }
                 };
                 let _ = send.send(Event::Ended { index, outcome });
             });

@@ -1,13 +1,13 @@
-//! A side view (the x-z plane, seen from −y) of a planar Rapier world such as the stacker:
-//! every capsule, ball and cuboid collider is drawn at its pose, half-spaces as their
-//! boundary lines, plus target marks and a caption.
+//! A side view (the x-z plane, seen from −y) of a planar scene such as the stacker: every
+//! part (`crate::sim::scene`) drawn at its pose, half-spaces as their boundary lines, plus
+//! target marks and a caption.
 
 use plotters::prelude::*;
-use rapier3d::prelude::{PhysicsWorld, Pose, Vector};
 
 use super::animation::FrameArea;
-use crate::env::stacker::{target_position, StackerState, BOX_HALF};
-use crate::env::{PickPlace, PickPlaceConfig, PickPlaceTask};
+use crate::env::stacker::{target_position, BOX_HALF};
+use crate::env::PickPlace;
+use crate::sim::{Part, Shape};
 
 /// What part of the world the picture shows: x and z ranges (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,12 +57,12 @@ impl SideView {
     }
 }
 
-/// Draws `physics` on `area` (cleared to white): dynamic bodies' colliders in blue, fixed
-/// ones in grey, each `targets` centre as an outlined square of half-size `target_half`
-/// (m), and `caption` at the top left.
+/// Draws `parts` on `area` (cleared to white): moving parts in blue (boxes orange), fixed
+/// ones in grey, half-spaces as black lines, each `targets` centre as an outlined square
+/// of half-size `target_half` (m), and `caption` at the top left.
 pub fn draw_side_view(
     area: &FrameArea<'_>,
-    physics: &PhysicsWorld,
+    parts: &[Part],
     view: &SideView,
     targets: &[[f32; 2]],
     target_half: f32,
@@ -71,49 +71,50 @@ pub fn draw_side_view(
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
     area.fill(&WHITE).map_err(e)?;
     let size = area.dim_in_pixel();
-    let px = |p: Vector| view.pixel(size, [p.x, p.z]);
-    let arm = RGBColor(40, 90, 170);
+    let px = |p: [f32; 3]| view.pixel(size, [p[0], p[2]]);
     let scenery = RGBColor(120, 120, 120);
-    for (_, c) in physics.colliders.iter() {
-        let Some(parent) = c.parent() else { continue };
-        let body = &physics.bodies[parent];
-        let pose: Pose = *body.position() * c.position_wrt_parent().copied().unwrap_or_default();
-        let color = if body.is_dynamic() { arm } else { scenery };
-        let shape = c.shape();
-        if let Some(cap) = shape.as_capsule() {
-            let (a, b) = (pose * cap.segment.a, pose * cap.segment.b);
-            let w = (2.0 * view.scale(size, cap.radius)).max(1.0) as u32;
-            area.draw(&PathElement::new(vec![px(a), px(b)], color.stroke_width(w)))
-                .map_err(e)?;
-            for p in [a, b] {
-                let r = (w / 2) as i32;
-                area.draw(&Circle::new(px(p), r, color.filled()))
+    for part in parts {
+        let color = if part.fixed {
+            scenery
+        } else {
+            RGBColor(40, 90, 170)
+        };
+        match part.shape {
+            Shape::Capsule { a, b, radius } => {
+                let w = (2.0 * view.scale(size, radius)).max(1.0) as u32;
+                area.draw(&PathElement::new(vec![px(a), px(b)], color.stroke_width(w)))
+                    .map_err(e)?;
+                for p in [a, b] {
+                    let r = (w / 2) as i32;
+                    area.draw(&Circle::new(px(p), r, color.filled()))
+                        .map_err(e)?;
+                }
+            }
+            Shape::Ball { center, radius } => {
+                let r = view.scale(size, radius).max(1.0) as i32;
+                area.draw(&Circle::new(px(center), r, color.filled()))
                     .map_err(e)?;
             }
-        } else if let Some(ball) = shape.as_ball() {
-            let r = view.scale(size, ball.radius).max(1.0) as i32;
-            area.draw(&Circle::new(px(pose.translation), r, color.filled()))
-                .map_err(e)?;
-        } else if let Some(cuboid) = shape.as_cuboid() {
-            let h = cuboid.half_extents;
-            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                .map(|(sx, sz)| px(pose * Vector::new(sx * h.x, 0.0, sz * h.z)));
-            let fill = if body.is_dynamic() {
-                RGBColor(200, 120, 40)
-            } else {
-                scenery
-            };
-            area.draw(&Polygon::new(corners.to_vec(), fill.filled()))
-                .map_err(e)?;
-        } else if let Some(half) = shape.as_halfspace() {
-            // The boundary line through the plane's point, clipped to the view (plotters
-            // clamps points outside the area, which would bend the line).
-            let n = pose.rotation * half.normal;
-            let o = pose.translation;
-            if let Some([a, b]) = view.clip([o.x, o.z], [n.z, -n.x]) {
-                let (a, b) = (view.pixel(size, a), view.pixel(size, b));
-                area.draw(&PathElement::new(vec![a, b], BLACK.stroke_width(2)))
+            Shape::Cuboid { corners } => {
+                // The −y face (corners 0, 4, 5, 1 go round it): a planar box's outline.
+                let face = [0, 4, 5, 1].map(|i| px(corners[i]));
+                let fill = if part.fixed {
+                    scenery
+                } else {
+                    RGBColor(200, 120, 40)
+                };
+                area.draw(&Polygon::new(face.to_vec(), fill.filled()))
                     .map_err(e)?;
+            }
+            Shape::HalfSpace { point, normal } => {
+                // The boundary line through the plane's point, clipped to the view (plotters
+                // clamps points outside the area, which would bend the line).
+                let (o, d) = ([point[0], point[2]], [normal[2], -normal[0]]);
+                if let Some([a, b]) = view.clip(o, d) {
+                    let (a, b) = (view.pixel(size, a), view.pixel(size, b));
+                    area.draw(&PathElement::new(vec![a, b], BLACK.stroke_width(2)))
+                        .map_err(e)?;
+                }
             }
         }
     }
@@ -135,12 +136,12 @@ pub fn draw_side_view(
     Ok(())
 }
 
-/// One frame of a pick-and-place animation: the stacker's state, the current target's
-/// centre (x, z) (m), if a drop is left, and the caption.
+/// One frame of a pick-and-place animation: the scene, the current target's centre (x, z)
+/// (m), if a drop is left, and the caption.
 #[derive(Clone, Debug)]
 pub struct ArmFrame {
-    /// The arm and boxes.
-    pub state: StackerState,
+    /// The arm, the boxes and the arena.
+    pub parts: Vec<Part>,
     /// The current drop's target centre (x, z) (m).
     pub target: Option<[f32; 2]>,
     /// Text at the top left.
@@ -151,30 +152,26 @@ impl ArmFrame {
     /// The frame of `env` as it is now.
     pub fn of(env: &PickPlace, caption: String) -> Self {
         Self {
-            state: env.stacker().state(),
+            parts: crate::sim::scene(env.stacker().world()),
             target: env.current_drop().map(|d| target_position(d.slot, d.level)),
             caption,
         }
     }
 }
 
-/// An animated side-view GIF (360 × 360 pixels) of `frames` of pick-and-place task `task`,
-/// `delay_ms` apart.
+/// An animated side-view GIF (360 × 360 pixels) of pick-and-place `frames`, `delay_ms`
+/// apart.
 pub fn write_pick_place_gif(
-    task: PickPlaceTask,
-    config: &PickPlaceConfig,
     frames: &[ArmFrame],
     delay_ms: u32,
     out: &std::path::Path,
 ) -> Result<(), super::RenderError> {
-    let mut env = PickPlace::new(task, config.clone());
     super::write_gif(out, (360, 360), delay_ms, frames.len(), |i, area| {
         let f = &frames[i];
-        env.stacker_mut().set_state(&f.state);
         let targets: Vec<[f32; 2]> = f.target.iter().copied().collect();
         draw_side_view(
             area,
-            &env.stacker().world().physics,
+            &f.parts,
             &SideView::STACKER,
             &targets,
             BOX_HALF,

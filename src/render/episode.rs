@@ -128,6 +128,7 @@ fn shape_center(s: &Shape) -> [f32; 3] {
             }
             c
         }
+        Shape::HalfSpace { point, .. } => point,
     }
 }
 
@@ -192,6 +193,8 @@ fn draw_shapes<DB: DrawingBackend>(
                     color.stroke_width(2),
                 )))?;
             }
+            // A plane seen from above is the whole background.
+            Shape::HalfSpace { .. } => {}
         }
     }
     Ok(())

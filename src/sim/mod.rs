@@ -15,7 +15,7 @@ pub mod world;
 pub use contact::{for_each_normal_force, BodyContactForces, ContactForces};
 pub use lidar::{Lidar, LidarConfig, RayFrame};
 pub use planar::{insert_fixed_cuboid, insert_halfspace, insert_planar_box, Surface};
-pub use sketch::{body_shapes, Shape};
+pub use sketch::{body_shapes, scene, Part, Shape};
 pub use touch::{read_touch, TouchSensor};
 pub use world::{insert_walls, SimConfig, World, WorldSnapshot};
 

@@ -1,7 +1,8 @@
-//! The moving bodies of a world as simple shapes in the world frame, for pictures
-//! (`crate::render`): every collider of a non-fixed body, as a ball, a capsule or a box.
+//! A world's colliders as simple shapes in the world frame, for pictures
+//! (`crate::render`): balls, capsules, boxes and half-spaces, each marked as moving or
+//! fixed scenery.
 
-use rapier3d::prelude::ColliderSet;
+use rapier3d::prelude::{Collider, Pose};
 
 /// One collider's shape and pose in the world frame (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,59 +28,83 @@ pub enum Shape {
         /// Its eight corners (m), in the order (±x, ±y, ±z) of the box frame with x slowest.
         corners: [[f32; 3]; 8],
     },
+    /// The half-space behind a plane (a floor, a slope).
+    HalfSpace {
+        /// A point of the plane (m).
+        point: [f32; 3],
+        /// The plane's outward unit normal.
+        normal: [f32; 3],
+    },
+}
+
+/// A collider of a scene: its shape and whether its body is fixed (floor, walls) or moves
+/// (robot links, free boxes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Part {
+    /// Shape and pose, world frame.
+    pub shape: Shape,
+    /// Whether the body is fixed scenery.
+    pub fixed: bool,
 }
 
 /// The shapes of every collider attached to a dynamic body (robot links, free boxes; not
-/// the floor or walls). Colliders of other shape types are left out.
+/// the floor or walls).
 pub fn body_shapes(world: &super::World) -> Vec<Shape> {
-    let p = &world.physics;
-    shapes_of(&p.colliders, |c| {
-        c.parent()
-            .and_then(|h| p.bodies.get(h))
-            .is_some_and(|b| b.is_dynamic())
-    })
+    scene(world)
+        .into_iter()
+        .filter(|p| !p.fixed)
+        .map(|p| p.shape)
+        .collect()
 }
 
-fn shapes_of(
-    colliders: &ColliderSet,
-    keep: impl Fn(&rapier3d::prelude::Collider) -> bool,
-) -> Vec<Shape> {
-    let arr = |v: rapier3d::math::Vector| [v.x, v.y, v.z];
-    colliders
+/// Every collider of the world that has a body, fixed or moving. Colliders of other shape
+/// types than ball, capsule, cuboid and half-space are left out.
+pub fn scene(world: &super::World) -> Vec<Part> {
+    let p = &world.physics;
+    p.colliders
         .iter()
-        .filter(|(_, c)| keep(c))
         .filter_map(|(_, c)| {
-            let pose = c.position();
-            let shape = c.shape();
-            if let Some(ball) = shape.as_ball() {
-                Some(Shape::Ball {
-                    center: arr(pose.translation),
-                    radius: ball.radius,
-                })
-            } else if let Some(cap) = shape.as_capsule() {
-                Some(Shape::Capsule {
-                    a: arr(pose.transform_point(cap.segment.a)),
-                    b: arr(pose.transform_point(cap.segment.b)),
-                    radius: cap.radius,
-                })
-            } else {
-                shape.as_cuboid().map(|cub| {
-                    let h = cub.half_extents;
-                    let mut corners = [[0.0; 3]; 8];
-                    for (i, corner) in corners.iter_mut().enumerate() {
-                        let sign = |bit: usize| if i & bit != 0 { 1.0 } else { -1.0 };
-                        let local = rapier3d::math::Vector::new(
-                            sign(4) * h.x,
-                            sign(2) * h.y,
-                            sign(1) * h.z,
-                        );
-                        *corner = arr(pose.transform_point(local));
-                    }
-                    Shape::Cuboid { corners }
-                })
-            }
+            let body = p.bodies.get(c.parent()?)?;
+            // From the body, so a state just set (before a physics step) is drawn as set.
+            let pose = *body.position() * c.position_wrt_parent().copied().unwrap_or_default();
+            Some(Part {
+                shape: shape_at(c, &pose)?,
+                fixed: !body.is_dynamic(),
+            })
         })
         .collect()
+}
+
+fn shape_at(c: &Collider, pose: &Pose) -> Option<Shape> {
+    let arr = |v: rapier3d::math::Vector| [v.x, v.y, v.z];
+    let shape = c.shape();
+    if let Some(ball) = shape.as_ball() {
+        return Some(Shape::Ball {
+            center: arr(pose.translation),
+            radius: ball.radius,
+        });
+    }
+    if let Some(cap) = shape.as_capsule() {
+        return Some(Shape::Capsule {
+            a: arr(pose.transform_point(cap.segment.a)),
+            b: arr(pose.transform_point(cap.segment.b)),
+            radius: cap.radius,
+        });
+    }
+    if let Some(half) = shape.as_halfspace() {
+        return Some(Shape::HalfSpace {
+            point: arr(pose.translation),
+            normal: arr(pose.rotation * half.normal),
+        });
+    }
+    let h = shape.as_cuboid()?.half_extents;
+    let mut corners = [[0.0; 3]; 8];
+    for (i, corner) in corners.iter_mut().enumerate() {
+        let sign = |bit: usize| if i & bit != 0 { 1.0 } else { -1.0 };
+        let local = rapier3d::math::Vector::new(sign(4) * h.x, sign(2) * h.y, sign(1) * h.z);
+        *corner = arr(pose.transform_point(local));
+    }
+    Some(Shape::Cuboid { corners })
 }
 
 #[cfg(test)]
@@ -89,7 +114,7 @@ mod tests {
     use rapier3d::prelude::{ColliderBuilder, RigidBodyBuilder};
 
     #[test]
-    fn shapes_are_in_the_world_frame_and_skip_fixed_bodies() {
+    fn shapes_are_in_the_world_frame_and_fixed_bodies_are_marked() {
         let mut w = World::new(&SimConfig::default());
         w.add_floor(1.0);
         let p = &mut w.physics;
@@ -119,5 +144,12 @@ mod tests {
             panic!("no capsule in {shapes:?}")
         };
         assert_eq!((a, b, radius), ([1.0, 2.0, 3.0], [1.5, 2.0, 3.0], 0.1));
+        let fixed: Vec<Part> = scene(&w).into_iter().filter(|p| p.fixed).collect();
+        assert_eq!(fixed.len(), 1, "{fixed:?}");
+        let Shape::HalfSpace { point, normal } = fixed[0].shape else {
+            panic!("the floor is not a half-space: {fixed:?}")
+        };
+        assert_eq!(normal, [0.0, 0.0, 1.0]);
+        assert_eq!(point[2], 0.0);
     }
 }
