@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use mphrl::experiment::presets;
-use mphrl::experiment::report::{resample, Report};
+use mphrl::experiment::report::{resample, tasks_solved, Report};
 use mphrl::experiment::results::{RunResults, RunStatus};
 use mphrl::lifelong::METRICS_HEADER;
 
@@ -271,6 +271,31 @@ fn curves_hold_a_seed_out_after_its_run_ends() {
     let ret = resample(&runs, &[1000.0, 2000.0], |p| p.mean_return);
     assert!(ret.mean[0].is_nan());
     assert_eq!(ret.mean[1], 2.0);
+}
+
+#[test]
+fn tasks_solved_counts_thresholds_reached_and_holds_finished_seeds() {
+    let root = scratch("solved");
+    let (a, b) = (root.join("a"), root.join("b"));
+    // a: three tasks (solved, budget spent, solved) ending at 2000, 4000, 5000: finished.
+    run_dir(
+        &a,
+        "point-10-maze-mphrl",
+        0,
+        &[(2000, true), (2000, false), (1000, true)],
+        None,
+    );
+    // b: task 1 solved at 4000, task 2 running up to 8000.
+    run_dir(&b, "point-10-maze-mphrl", 1, &[(4000, true)], Some(4000));
+    let runs = vec![RunResults::load(&a).unwrap(), RunResults::load(&b).unwrap()];
+    let band = tasks_solved(&runs, &[1000.0, 2000.0, 5000.0, 6000.0, 9000.0]);
+    // 9000: b has stopped at 8000 in progress and leaves; a keeps its final 2.
+    assert_eq!(band.mean, [0.0, 0.5, 1.5, 1.5, 2.0]);
+    assert_eq!(band.lo, [0.0, 0.0, 1.0, 1.0, 2.0]);
+    assert_eq!(band.hi, [0.0, 1.0, 2.0, 2.0, 2.0]);
+    let report = Report::new(runs).unwrap();
+    let curves = report.curves();
+    assert!(curves.series[0].tasks_solved.is_some(), "a taskset of 3");
 }
 
 #[test]

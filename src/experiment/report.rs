@@ -470,6 +470,7 @@ impl Report {
                 label: g.header(),
                 success: resample(&g.runs, &grid, |p| p.moving_success_rate),
                 mean_return: resample(&g.runs, &grid, |p| p.mean_return),
+                tasks_solved: (self.tasks.len() > 1).then(|| tasks_solved(&g.runs, &grid)),
                 task_ends: if self.tasks.len() > 1 {
                     g.task_ends()
                 } else {
@@ -486,6 +487,7 @@ impl Report {
             caption: vec![
                 "Line: mean over seeds; band: min to max over seeds. A seed leaves the mean and the band after its run ends (no extrapolation).".into(),
                 "Task ends (mean total timesteps over the seeds that ended the task): dashed lines for MPHRL groups, dots along the top for PPO groups.".into(),
+                "Tasks solved: a finished seed keeps its final count; the group that climbs fastest needs the fewest steps.".into(),
             ],
             series,
         }
@@ -549,27 +551,44 @@ impl Report {
     }
 }
 
-/// One quantity of `runs` on `grid` (steps): at each grid point, each seed whose curve
-/// covers it (its first iteration at or before, its last at or after) gives its value of
-/// the last iteration at or before the point that has a finite value.
-pub fn resample(runs: &[RunResults], grid: &[f64], value: impl Fn(&CurvePoint) -> f64) -> Band {
+/// Tasks solved by each point of `grid` (steps), over `runs`: a seed counts the tasks
+/// whose threshold it reached by then; a finished seed keeps its final count after its
+/// end, a seed still running leaves the band after its last iteration.
+pub fn tasks_solved(runs: &[RunResults], grid: &[f64]) -> Band {
+    let per_seed: Vec<(Vec<f64>, f64, bool)> = runs
+        .iter()
+        .map(|r| {
+            let mut end = 0u64;
+            let solved_at = r
+                .tasks
+                .iter()
+                .filter_map(|t| {
+                    end += t.timesteps;
+                    t.solved.then_some(end as f64)
+                })
+                .collect();
+            let finished = r.status() == RunStatus::Finished;
+            (solved_at, r.total_timesteps() as f64, finished)
+        })
+        .collect();
+    band_over(grid, |t| {
+        per_seed
+            .iter()
+            .filter(|(_, last, finished)| *finished || *last >= t)
+            .map(|(solved_at, _, _)| solved_at.iter().filter(|&&e| e <= t).count() as f64)
+            .collect()
+    })
+}
+
+/// The mean, minimum and maximum of `values(t)` at each point `t` of `grid` (NaN where
+/// there is no value).
+fn band_over(grid: &[f64], values: impl Fn(f64) -> Vec<f64>) -> Band {
     let mut band = Band {
         x: grid.to_vec(),
         ..Band::default()
     };
     for &t in grid {
-        let values: Vec<f64> = runs
-            .iter()
-            .filter(|r| r.curve.last().is_some_and(|p| p.timesteps as f64 >= t))
-            .filter_map(|r| {
-                r.curve
-                    .iter()
-                    .take_while(|p| p.timesteps as f64 <= t)
-                    .map(&value)
-                    .filter(|v| v.is_finite())
-                    .last()
-            })
-            .collect();
+        let values = values(t);
         let (mean, lo, hi) = if values.is_empty() {
             (f64::NAN, f64::NAN, f64::NAN)
         } else {
@@ -584,4 +603,23 @@ pub fn resample(runs: &[RunResults], grid: &[f64], value: impl Fn(&CurvePoint) -
         band.hi.push(hi);
     }
     band
+}
+
+/// One quantity of `runs` on `grid` (steps): at each grid point, each seed whose curve
+/// covers it (its first iteration at or before, its last at or after) gives its value of
+/// the last iteration at or before the point that has a finite value.
+pub fn resample(runs: &[RunResults], grid: &[f64], value: impl Fn(&CurvePoint) -> f64) -> Band {
+    band_over(grid, |t| {
+        runs.iter()
+            .filter(|r| r.curve.last().is_some_and(|p| p.timesteps as f64 >= t))
+            .filter_map(|r| {
+                r.curve
+                    .iter()
+                    .take_while(|p| p.timesteps as f64 <= t)
+                    .map(&value)
+                    .filter(|v| v.is_finite())
+                    .last()
+            })
+            .collect()
+    })
 }

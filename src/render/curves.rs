@@ -1,6 +1,7 @@
-//! Learning curves over seeds: two panels (moving success rate, mean return) against total
-//! timesteps, one line per group (the mean over seeds) with a shaded band (min to max over
-//! seeds), and the mean timesteps at which each task ended.
+//! Learning curves over seeds: panels of the moving success rate, the mean return and (for
+//! a lifelong taskset) the tasks solved so far against total timesteps, one line per group
+//! (the mean over seeds) with a shaded band (min to max over seeds), and the mean
+//! timesteps at which each task ended.
 
 use std::path::Path;
 
@@ -70,6 +71,8 @@ pub struct CurveSeries {
     pub success: Band,
     /// Mean episode return.
     pub mean_return: Band,
+    /// Tasks solved so far (count), for a taskset of more than one task.
+    pub tasks_solved: Option<Band>,
     /// Mean total timesteps at which each task ended (steps).
     pub task_ends: Vec<f64>,
     /// How the task ends are drawn.
@@ -93,6 +96,10 @@ const TITLE_HEIGHT: u32 = 40;
 const CAPTION_LINE: u32 = 20;
 
 impl LearningCurves {
+    fn has_tasks_panel(&self) -> bool {
+        self.series.iter().any(|s| s.tasks_solved.is_some())
+    }
+
     fn x_max(&self) -> f64 {
         let x = self.series.iter().flat_map(|s| s.success.x.iter().copied());
         x.fold(1.0, f64::max)
@@ -102,13 +109,13 @@ impl LearningCurves {
         &self,
         area: &DrawingArea<DB, Shift>,
         y_desc: &str,
-        band: impl Fn(&CurveSeries) -> &Band,
+        band: impl Fn(&CurveSeries) -> Option<&Band>,
         fixed: Option<(f64, f64)>,
         y_decimals: usize,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let x_max = self.x_max();
         let (y0, y1) = fixed.unwrap_or_else(|| {
-            let r = self.series.iter().filter_map(|s| band(s).range());
+            let r = self.series.iter().filter_map(|s| band(s)?.range());
             let (a, b) = r.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (lo, hi)| {
                 (a.min(lo), b.max(hi))
             });
@@ -137,7 +144,7 @@ impl LearningCurves {
             .draw()?;
         for (i, s) in self.series.iter().enumerate() {
             let c = super::series_color(i);
-            let b = band(s);
+            let Some(b) = band(s) else { continue };
             for seg in b.segments() {
                 let upper = seg.clone().map(|k| (b.x[k], b.hi[k]));
                 let lower = seg.clone().rev().map(|k| (b.x[k], b.lo[k]));
@@ -191,7 +198,8 @@ impl LearningCurves {
 impl Figure for LearningCurves {
     fn size(&self) -> (u32, u32) {
         let caption = CAPTION_LINE * self.caption.len() as u32 + 10;
-        (WIDTH, TITLE_HEIGHT + 2 * PANEL_HEIGHT + caption)
+        let panels = 2 + u32::from(self.has_tasks_panel());
+        (WIDTH, TITLE_HEIGHT + panels * PANEL_HEIGHT + caption)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -201,15 +209,33 @@ impl Figure for LearningCurves {
         area.fill(&WHITE)?;
         let body = area.titled(&self.title, ("sans-serif", 22))?;
         let (top, rest) = body.split_vertically(PANEL_HEIGHT);
-        let (bottom, caption) = rest.split_vertically(PANEL_HEIGHT);
+        let (middle, rest) = rest.split_vertically(PANEL_HEIGHT);
         self.panel(
             &top,
             "moving success rate",
-            |s| &s.success,
+            |s| Some(&s.success),
             Some((0.0, 1.05)),
             1,
         )?;
-        self.panel(&bottom, "mean return", |s| &s.mean_return, None, 0)?;
+        self.panel(&middle, "mean return", |s| Some(&s.mean_return), None, 0)?;
+        let caption = if self.has_tasks_panel() {
+            let (bottom, caption) = rest.split_vertically(PANEL_HEIGHT);
+            let most = self
+                .series
+                .iter()
+                .filter_map(|s| s.tasks_solved.as_ref()?.range())
+                .fold(1.0, |m: f64, (_, hi)| m.max(hi));
+            self.panel(
+                &bottom,
+                "tasks solved",
+                |s| s.tasks_solved.as_ref(),
+                Some((0.0, most + 0.5)),
+                0,
+            )?;
+            caption
+        } else {
+            rest
+        };
         let font = ("sans-serif", 14).into_font();
         for (k, line) in self.caption.iter().enumerate() {
             caption.draw(&Text::new(
