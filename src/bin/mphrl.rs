@@ -9,6 +9,21 @@ use clap::{Parser, Subcommand};
 use mphrl::env::AntMazeConfig;
 use mphrl::maze::{self, GenerateParams, Maze};
 
+/// `println!` that ends the program quietly when the reader of stdout has gone
+/// (`mphrl presets | head`) instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            eprintln!("error: cannot write to stdout: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 /// Writes a file atomically, naming it in the error.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     mphrl::io::write_atomic(path, bytes)
@@ -252,7 +267,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 for f in &files {
                     let m = Maze::from_file(f)?;
-                    println!(
+                    say!(
                         "{}: ok ({}, {} corridors, path length {:.2} m)",
                         f.display(),
                         m.name(),
@@ -280,13 +295,13 @@ fn run(cli: Cli) -> Result<()> {
                 };
                 let m = maze::generate(&params, seed)?;
                 write_atomic(&out, m.to_toml().as_bytes())?;
-                println!("wrote {} ({} corridors)", out.display(), corridors);
+                say!("wrote {} ({} corridors)", out.display(), corridors);
                 Ok(())
             }
             MazeCommand::Show { file, out } => {
                 let m = Maze::from_file(&file)?;
                 mphrl::render::maze::draw_maze(&m, &out)?;
-                println!("wrote {}", out.display());
+                say!("wrote {}", out.display());
                 Ok(())
             }
         },
@@ -315,7 +330,7 @@ fn run(cli: Cli) -> Result<()> {
                 )?;
                 write_atomic(&out, &bytes)?;
                 let success = rows.last().is_some_and(|r| r.done && r.stages == [-1, -1]);
-                println!(
+                say!(
                     "replayed {} of {} steps on {}{}; wrote {}",
                     rows.len(),
                     actions.len(),
@@ -339,7 +354,7 @@ fn run(cli: Cli) -> Result<()> {
                 rows.iter().map(|r| r.fields()),
             )?;
             write_atomic(&out, &bytes)?;
-            println!(
+            say!(
                 "replayed {} of {} steps; wrote {}",
                 rows.len(),
                 actions.len(),
@@ -397,7 +412,7 @@ fn run(cli: Cli) -> Result<()> {
             let report = mphrl::experiment::report::Report::load(&runs)?;
             report.write(&out)?;
             print!("{}", report.markdown());
-            println!(
+            say!(
                 "wrote table.md, table.csv, curves.svg and curves.png in {}",
                 out.display()
             );
@@ -405,21 +420,21 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
-                println!("{:<32} {}", p.name, p.description);
+                say!("{:<32} {}", p.name, p.description);
             }
             Ok(())
         }
         Command::Bench { seconds } => {
-            println!(
+            say!(
                 "environment throughput (one figure per line; reference from research/anchors.md)"
             );
             let window = Duration::from_secs_f64(seconds);
             for r in mphrl::bench::env_benchmarks(window) {
-                println!("{r}");
+                say!("{r}");
             }
-            println!("learning throughput");
+            say!("learning throughput");
             for r in mphrl::bench::learning_benchmarks(window) {
-                println!("{r}");
+                say!("{r}");
             }
             Ok(())
         }
@@ -456,7 +471,7 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
             stats.success_rate
         );
         if steps >= config.steps && last != dir {
-            println!(
+            say!(
                 "primitive {}: mean squared prediction error {loss:.4}",
                 dir.to_uppercase()
             );
@@ -464,7 +479,7 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
         }
     })?;
     learned.save(out)?;
-    println!("wrote {}", out.display());
+    say!("wrote {}", out.display());
     Ok(())
 }
 
@@ -552,7 +567,7 @@ fn render(
         .enumerate()
         .map(|(k, s)| format!("{}: {:.0} %", k + 1, 100.0 * s))
         .collect();
-    println!(
+    say!(
         "{} steps, return {:.1}, {}; subpolicy shares {}; wrote {}",
         trace.steps.len(),
         trace.episode_return(),
@@ -593,21 +608,21 @@ fn sweep(
     let exe = std::env::current_exe().context("cannot find the mphrl executable")?;
     if list {
         for r in &runs {
-            println!("{}", sweep::shell_command(&exe, &r.train_args(&options)));
+            say!("{}", sweep::shell_command(&exe, &r.train_args(&options)));
         }
         return Ok(());
     }
     let name = |i: usize| format!("{} seed {}", runs[i].name, runs[i].seed);
-    println!(
+    say!(
         "sweep: {} run(s), {} at a time",
         runs.len(),
         jobs.unwrap_or(1)
     );
     let outcomes = sweep::run(&exe, &runs, &options, jobs.unwrap_or(1), |e| match e {
         Event::Started { index, log } => {
-            println!("started  {} (log: {})", name(*index), log.display())
+            say!("started  {} (log: {})", name(*index), log.display())
         }
-        Event::Ended { index, outcome } => println!("ended    {}: {outcome}", name(*index)),
+        Event::Ended { index, outcome } => say!("ended    {}: {outcome}", name(*index)),
     });
     let failed: Vec<String> = outcomes
         .iter()
@@ -618,7 +633,7 @@ fn sweep(
     if !failed.is_empty() {
         bail!("{} run(s) failed: {}", failed.len(), failed.join(", "));
     }
-    println!("sweep: every run ended; results under {}", out.display());
+    say!("sweep: every run ended; results under {}", out.display());
     Ok(())
 }
 
@@ -653,7 +668,7 @@ fn train(
         Run::create(config.clone(), &dir)?
     };
     let tasks = run.tasks().len();
-    println!(
+    say!(
         "training {} (seed {}) on {} task(s); results in {}",
         config.name,
         config.seed,
@@ -665,7 +680,7 @@ fn train(
     observer.finish();
     let s = run.state();
     for t in &s.tasks {
-        println!(
+        say!(
             "task {} {:<12} {:>10} steps  {}",
             t.index + 1,
             t.name,
@@ -674,13 +689,13 @@ fn train(
         );
     }
     if done {
-        println!(
+        say!(
             "done: {} steps in all; metrics.csv and tasks.csv in {}",
             s.total_timesteps,
             dir.display()
         );
     } else {
-        println!(
+        say!(
             "stopped at {} steps (--max-steps); continue with: mphrl train {what} --out {} --resume",
             s.total_timesteps,
             dir.display()
@@ -864,7 +879,7 @@ fn expert(
         }
     });
     let verdict = if run.success { "solved" } else { "failed" };
-    println!(
+    say!(
         "{} seed {seed}: {verdict} in {} steps ({:.2} s simulated), return {:.2}",
         task.name(),
         run.steps,
@@ -877,17 +892,17 @@ fn expert(
             rows.iter().map(|r| r.fields()),
         )?;
         write_atomic(&out, &bytes)?;
-        println!("wrote {} ({} rows)", out.display(), rows.len());
+        say!("wrote {} ({} rows)", out.display(), rows.len());
     }
     if let Some(path) = actions_out {
         let header = ["root", "shoulder", "elbow", "wrist", "grasp"];
         write_atomic(&path, &mphrl::replay::csv_bytes(&header, actions)?)?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     if let Some(path) = gif {
         let delay = (config.sim.env_dt() * FRAME_EVERY as f32 * 1000.0) as u32;
         mphrl::render::write_pick_place_gif(&frames, delay, &path)?;
-        println!("wrote {} ({} frames)", path.display(), frames.len());
+        say!("wrote {} ({} frames)", path.display(), frames.len());
     }
     if !run.success {
         bail!("the expert did not solve {} (seed {seed})", task.name());

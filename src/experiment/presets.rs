@@ -17,14 +17,24 @@ pub struct Preset {
     pub name: String,
     /// One line on what it runs and which figure or table of the paper it reproduces.
     pub description: String,
-    world: World,
-    experiment: &'static Experiment,
+    build: Build,
+}
+
+/// How a preset's configuration is made.
+enum Build {
+    /// A maze experiment on one of the worlds.
+    Maze(World, fn(World) -> TrainConfig),
+    /// A pick-and-place experiment (the arm: no world to choose).
+    Arm(fn() -> TrainConfig),
 }
 
 impl Preset {
     /// The preset's configuration (seed 0).
     pub fn config(&self) -> TrainConfig {
-        let mut c = (self.experiment.build)(self.world);
+        let mut c = match self.build {
+            Build::Maze(world, build) => build(world),
+            Build::Arm(build) => build(),
+        };
         c.name = self.name.clone();
         c
     }
@@ -52,13 +62,22 @@ impl World {
     }
 }
 
-/// One experiment of the paper, buildable on either world.
+/// One maze experiment of the paper, buildable on either world.
 struct Experiment {
     /// Name without the world prefix.
     name: &'static str,
     /// What it runs, and where the paper reports it.
     description: &'static str,
     build: fn(World) -> TrainConfig,
+}
+
+/// One pick-and-place experiment of the paper.
+struct ArmExperiment {
+    /// The preset's name.
+    name: &'static str,
+    /// What it runs, and where the paper reports it.
+    description: &'static str,
+    build: fn() -> TrainConfig,
 }
 
 fn maze_files(names: &[&str]) -> Vec<PathBuf> {
@@ -216,23 +235,23 @@ fn pick_place_labels(labels: LabelScheme) -> TrainConfig {
     c
 }
 
-/// The pick-and-place experiments (the arm only: no world prefix; `build` ignores it).
-static PICK_PLACE: &[Experiment] = &[
-    Experiment {
+/// The pick-and-place experiments (the arm only: no world prefix).
+static PICK_PLACE: &[ArmExperiment] = &[
+    ArmExperiment {
         name: "8-pick-place-mphrl",
         description:
             "lifelong (Fig. 3b): MPHRL, 12 primitives (box × stage), the stacker's 8-Pickup&Place",
-        build: |_| pick_place(Method::Mphrl),
+        build: || pick_place(Method::Mphrl),
     },
-    Experiment {
+    ArmExperiment {
         name: "8-pick-place-ppo",
         description: "lifelong (Fig. 3b): PPO baseline re-initialized per task, 8-Pickup&Place",
-        build: |_| pick_place(Method::Ppo),
+        build: || pick_place(Method::Ppo),
     },
-    Experiment {
+    ArmExperiment {
         name: "8-pick-place-noise-5-20",
         description: "model noise (section 5.3.1): σ inside 5 / outside 20, 8-Pickup&Place",
-        build: |_| {
+        build: || {
             let mut c = pick_place(Method::Mphrl);
             c.agent.primitives = PrimitivesConfig::HandDesigned {
                 sigma_inside: 5.0,
@@ -241,15 +260,15 @@ static PICK_PLACE: &[Experiment] = &[
             c
         },
     },
-    Experiment {
+    ArmExperiment {
         name: "8-pick-place-box-only",
         description: "model diversity (Table 2) Box-only: one primitive per box (2)",
-        build: |_| pick_place_labels(LabelScheme::Box),
+        build: || pick_place_labels(LabelScheme::Box),
     },
-    Experiment {
+    ArmExperiment {
         name: "8-pick-place-action-only",
         description: "model diversity (Table 2) Action-only: one primitive per stage (6)",
-        build: |_| pick_place_labels(LabelScheme::Stage),
+        build: || pick_place_labels(LabelScheme::Stage),
     },
 ];
 
@@ -407,23 +426,20 @@ pub fn presets() -> Vec<Preset> {
     let quickstart = Preset {
         name: DEFAULT_PRESET.to_string(),
         description: "MPHRL (4 primitives) through the point-mass 10-Maze: the lifelong loop in minutes on 2 cores".to_string(),
-        world: World::Point,
-        experiment: &EXPERIMENTS[4],
+        build: Build::Maze(World::Point, ten_maze_mphrl),
     };
     let mut all = vec![quickstart];
     for world in [World::Point, World::Ant] {
         all.extend(EXPERIMENTS.iter().map(|e| Preset {
             name: format!("{}-{}", world.prefix(), e.name),
             description: e.description.to_string(),
-            world,
-            experiment: e,
+            build: Build::Maze(world, e.build),
         }));
     }
     all.extend(PICK_PLACE.iter().map(|e| Preset {
         name: e.name.to_string(),
         description: e.description.to_string(),
-        world: World::Ant,
-        experiment: e,
+        build: Build::Arm(e.build),
     }));
     all
 }
