@@ -526,21 +526,7 @@ fn render(
         let task = parse_task(task, "--task")?;
         let mut env = mphrl::env::PickPlace::new(task, pp.clone());
         fits(env.observation_dim(), env.action_dim())?;
-        let mut frames = Vec::new();
-        let trace = record_episode(&agent, &mut env, seed, Some(frame_every), |env, step| {
-            let stage = env.stage().map_or("done", |s| s.name());
-            let caption = format!(
-                "{}  drop {}/{}  {stage}  subpolicy {}",
-                task.name(),
-                env.drops_done(),
-                task.drops().len(),
-                step.subpolicy + 1
-            );
-            frames.push(mphrl::render::ArmFrame::of(env, caption));
-        });
-        let delay = (pp.sim.env_dt() * frame_every as f32 * 1000.0) as u32;
-        mphrl::render::write_pick_place_gif(&frames, delay, out)?;
-        trace
+        mphrl::render::write_agent_pick_place_gif(&agent, &mut env, seed, frame_every, out)?
     } else {
         let Some(maze) = maze else {
             bail!("{}: a maze run: give --maze", checkpoint.display());

@@ -180,6 +180,34 @@ pub fn write_pick_place_gif(
     })
 }
 
+/// Runs one episode of `agent` in `env` from the initial state of `seed` (as
+/// [`super::record_episode`]) and writes it to `out` as a side-view GIF, a frame every
+/// `frame_every` steps, each captioned with the drop, the stage and the subpolicy acting.
+pub fn write_agent_pick_place_gif(
+    agent: &crate::mphrl::Agent,
+    env: &mut PickPlace,
+    seed: u64,
+    frame_every: usize,
+    out: &std::path::Path,
+) -> Result<super::EpisodeTrace, super::RenderError> {
+    let task = env.task();
+    let mut frames = Vec::new();
+    let trace = super::record_episode(agent, env, seed, Some(frame_every), |env, step| {
+        let stage = env.stage().map_or("done", |s| s.name());
+        let caption = format!(
+            "{}  drop {}/{}  {stage}  subpolicy {}",
+            task.name(),
+            env.drops_done(),
+            task.drops().len(),
+            step.subpolicy + 1
+        );
+        frames.push(ArmFrame::of(env, caption));
+    });
+    let delay = (env.config().sim.env_dt() * frame_every.max(1) as f32 * 1000.0) as u32;
+    write_pick_place_gif(&frames, delay, out)?;
+    Ok(trace)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

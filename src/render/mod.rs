@@ -19,7 +19,9 @@ use plotters::prelude::{
 use plotters::style::{register_font, FontStyle};
 
 pub use animation::{write_gif, FrameArea};
-pub use arm::{draw_side_view, write_pick_place_gif, ArmFrame, SideView};
+pub use arm::{
+    draw_side_view, write_agent_pick_place_gif, write_pick_place_gif, ArmFrame, SideView,
+};
 pub use episode::{draw_decomposition, record_episode, write_episode_gif, EpisodeTrace};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
