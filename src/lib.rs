@@ -4,7 +4,7 @@
 //! AAMAS 2019) in pure Rust, with its worlds simulated in Rapier: MuJoCo's ant quadruped
 //! in generated mazes (and a fast point-mass version of the same mazes).
 //!
-//! Data flows one way: robot and maze files → [`sim`] world → [`env`] → [`env::VecEnv`].
+//! Data flows one way: robot and maze files → [`sim`] world → [`env`](mod@env) → [`env::VecEnv`].
 //!
 //! ```no_run
 //! use mphrl::env::{AntMaze, AntMazeConfig, Env};

@@ -28,7 +28,7 @@ use crate::mphrl::{
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LifelongConfig {
-    /// Environment steps a task may take before it is given up [steps].
+    /// Environment steps a task may take before it is given up (steps).
     pub task_budget: u64,
     /// Moving success rate at which a task counts as solved.
     pub success_threshold: f32,

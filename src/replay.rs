@@ -23,13 +23,13 @@ pub fn csv_bytes(
 /// One replayed step: the state after it, in MuJoCo's conventions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReplayRow {
-    /// Simulated time after the step [s].
+    /// Simulated time after the step (s).
     pub time: f32,
-    /// Torso centre [m, world].
+    /// Torso centre (m, world).
     pub position: [f32; 3],
     /// Torso orientation quaternion (w, x, y, z).
     pub quaternion: [f32; 4],
-    /// Hinge angles [rad] in qpos order (hip_1, ankle_1, ..., hip_4, ankle_4).
+    /// Hinge angles (rad) in qpos order (hip_1, ankle_1, ..., hip_4, ankle_4).
     pub joint_angles: [f32; 8],
     /// Reward of the step (0 on a flat floor: there is no task).
     pub reward: f32,

@@ -216,13 +216,13 @@ enum MazeCommand {
         /// Number of corridors.
         #[arg(long, default_value_t = 5)]
         corridors: usize,
-        /// Shortest corridor [m].
+        /// Shortest corridor (m).
         #[arg(long, default_value_t = 8.0)]
         length_min: f32,
-        /// Longest corridor [m].
+        /// Longest corridor (m).
         #[arg(long, default_value_t = 12.0)]
         length_max: f32,
-        /// Corridor width [m].
+        /// Corridor width (m).
         #[arg(long, default_value_t = 6.0)]
         width: f32,
         #[arg(long)]

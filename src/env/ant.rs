@@ -18,17 +18,17 @@ pub const FRICTION: f32 = 1.0;
 /// The ant's generalized state in MuJoCo's conventions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AntState {
-    /// Torso centre [m, world].
+    /// Torso centre (m, world).
     pub position: Vector,
     /// Torso orientation.
     pub rotation: Rotation,
-    /// Torso linear velocity [m/s, world].
+    /// Torso linear velocity (m/s, world).
     pub linvel: Vector,
-    /// Torso angular velocity [rad/s, world].
+    /// Torso angular velocity (rad/s, world).
     pub angvel: Vector,
-    /// Hinge angles [rad], qpos order (hip_1, ankle_1, ..., hip_4, ankle_4).
+    /// Hinge angles (rad), qpos order (hip_1, ankle_1, ..., hip_4, ankle_4).
     pub q: [f32; 8],
-    /// Hinge rates [rad/s], qpos order.
+    /// Hinge rates (rad/s), qpos order.
     pub qd: [f32; 8],
 }
 
@@ -200,7 +200,7 @@ impl AntBody {
         self.contacts.update(&self.world, com);
     }
 
-    /// Whole-ant centre of mass [m, world].
+    /// Whole-ant centre of mass (m, world).
     pub fn center_of_mass(&self) -> Vector {
         let bodies = &self.world.physics.bodies;
         let (mut m, mut c) = (0.0, Vector::ZERO);
@@ -214,7 +214,7 @@ impl AntBody {
 
     /// Contact wrenches `[torque, force]` of each ant body (torso, then thigh and shin of
     /// legs 1..4, as `robot().bodies`) from the last physics step, torques about the
-    /// whole-ant centre of mass [N·m, N, world].
+    /// whole-ant centre of mass (N·m, N, world).
     pub fn contact_forces(&self) -> &[[f32; 6]] {
         self.contacts.wrenches()
     }

@@ -36,7 +36,7 @@ use crate::sim::{Lidar, LidarConfig, SimConfig};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AntMazeConfig {
-    /// Episode horizon [steps].
+    /// Episode horizon (steps).
     pub horizon: usize,
     /// Physics timing and contacts.
     pub sim: SimConfig,
@@ -50,7 +50,7 @@ pub struct AntMazeConfig {
     pub contact_weight: f32,
     /// Penalty when the episode ends by a fall or a flip.
     pub termination_penalty: f32,
-    /// Healthy torso heights [m]; outside them the episode ends (a fall or a jump).
+    /// Healthy torso heights (m); outside them the episode ends (a fall or a jump).
     pub healthy_z: [f32; 2],
     /// Reset noise scale (Gymnasium Ant's 0.1).
     pub reset_noise: f32,
@@ -77,7 +77,7 @@ const SCHEMES: [LabelScheme; 5] = LabelScheme::MAZE;
 /// Number of ant bodies whose contact wrench is observed.
 const CONTACT_BODIES: usize = 9;
 /// How far outside the maze's bounds (or below the floor) the torso may go before the
-/// state counts as thrown out of the world [m].
+/// state counts as thrown out of the world (m).
 const WORLD_MARGIN: f32 = 50.0;
 
 /// The ant-maze environment.

@@ -219,11 +219,11 @@ pub struct Info {
     pub failure: Option<Failure>,
     /// Region labels of the state the step started from (`s`, where the action was taken).
     pub labels: Labels,
-    /// Torso (or point-mass) position after the step [m, world].
+    /// Torso (or point-mass) position after the step (m, world).
     pub position: [f32; 3],
-    /// Torso (or point-mass) linear velocity after the step [m/s, world].
+    /// Torso (or point-mass) linear velocity after the step (m/s, world).
     pub velocity: [f32; 3],
-    /// Path distance to the goal after the step [m].
+    /// Path distance to the goal after the step (m).
     pub path_distance: f32,
     /// The reward's terms, named by [`Env::reward_terms`]; they sum to the reward.
     pub reward_terms: [f32; MAX_REWARD_TERMS],

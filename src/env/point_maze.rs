@@ -4,7 +4,7 @@
 //! transfer in minutes.
 //!
 //! Dynamics: a disc of radius `radius` and mass `mass` on the floor, pushed by the force
-//! `max_force · clip(a, −1, 1)` [N] against viscous damping `damping` [N·s/m] (top speed
+//! `max_force · clip(a, −1, 1)` (N) against viscous damping `damping` (N·s/m) (top speed
 //! max_force/damping), integrated with semi-implicit Euler in `substeps` steps of `dt`,
 //! stopped by the walls (axis by axis, so it slides along them).
 //!
@@ -38,17 +38,17 @@ use crate::sim::{Lidar, LidarConfig, SimConfig, World};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PointMazeConfig {
-    /// Episode horizon [steps].
+    /// Episode horizon (steps).
     pub horizon: usize,
-    /// Mass [kg].
+    /// Mass (kg).
     pub mass: f32,
-    /// Radius of the disc [m] (the ant torso's).
+    /// Radius of the disc (m) (the ant torso's).
     pub radius: f32,
-    /// Force at |a| = 1 [N].
+    /// Force at |a| = 1 (N).
     pub max_force: f32,
-    /// Viscous damping [N·s/m].
+    /// Viscous damping (N·s/m).
     pub damping: f32,
-    /// Integration step [s].
+    /// Integration step (s).
     pub dt: f32,
     /// Integration steps per env step.
     pub substeps: usize,
@@ -56,7 +56,7 @@ pub struct PointMazeConfig {
     pub progress_weight: f32,
     /// Weight of the control cost ‖a‖².
     pub control_weight: f32,
-    /// Reset noise: uniform ±this on the start position [m] and ±this on the velocity [m/s].
+    /// Reset noise: uniform ±this on the start position (m) and ±this on the velocity (m/s).
     pub reset_noise: f32,
     /// Lidar layout.
     pub lidar: LidarConfig,
@@ -130,7 +130,7 @@ impl PointMaze {
         &self.maze
     }
 
-    /// Current position [m, world xy].
+    /// Current position (m, world xy).
     pub fn position(&self) -> [f32; 2] {
         self.pos
     }

@@ -15,7 +15,7 @@ const HIP_BACKWARD: [f32; 4] = [1.0, 1.0, -1.0, -1.0];
 /// Sign of an ankle torque that presses the foot down (the ankle limits are mirrored).
 const ANKLE_DOWN: [f32; 4] = [1.0, -1.0, -1.0, 1.0];
 
-/// Open-loop trot. At time `t` [s] leg i (0-based) gets the actions
+/// Open-loop trot. At time `t` (s) leg i (0-based) gets the actions
 ///
 /// - hip: `hip_amplitude · HIP_BACKWARD[i] · sin(2π·frequency·t + φ_i)`,
 /// - ankle: `ankle_amplitude · ANKLE_DOWN[i] · sin(2π·frequency·t + φ_i + ankle_phase)`,
@@ -31,13 +31,13 @@ const ANKLE_DOWN: [f32; 4] = [1.0, -1.0, -1.0, 1.0];
 /// noise, never falling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trot {
-    /// Stride frequency [Hz].
+    /// Stride frequency (Hz).
     pub frequency: f32,
     /// Hip action amplitude, in [0, 1].
     pub hip_amplitude: f32,
     /// Ankle action amplitude, in [0, 1].
     pub ankle_amplitude: f32,
-    /// Lead of each ankle over its hip [rad].
+    /// Lead of each ankle over its hip (rad).
     pub ankle_phase: f32,
 }
 
@@ -53,7 +53,7 @@ impl Default for Trot {
 }
 
 impl Trot {
-    /// The action at time `t` [s] since the gait started, in Gymnasium's Ant order.
+    /// The action at time `t` (s) since the gait started, in Gymnasium's Ant order.
     pub fn action(&self, t: f32) -> [f32; 8] {
         let wt = TAU * self.frequency * t;
         let mut a = [0.0; 8];

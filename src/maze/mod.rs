@@ -8,11 +8,11 @@
 //!
 //! ```toml
 //! name = "L-Maze"
-//! waypoints = [[0, 0], [12, 0], [12, 12]]  # axis-aligned chain [m], start corridor first, goal last
-//! corridor_width = 6.0    # optional, default 6.0 [m], the same for every direction
-//! wall_thickness = 0.25   # optional, default 0.25 [m]
-//! wall_height = 0.8       # optional, default 0.8 [m]
-//! success_radius = 3.0    # optional, default corridor_width / 2 [m]
+//! waypoints = [[0, 0], [12, 0], [12, 12]]  # axis-aligned chain (m), start corridor first, goal last
+//! corridor_width = 6.0    # optional, default 6.0 (m), the same for every direction
+//! wall_thickness = 0.25   # optional, default 0.25 (m)
+//! wall_height = 0.8       # optional, default 0.8 (m)
+//! success_radius = 3.0    # optional, default corridor_width / 2 (m)
 //! start = [0, 0]          # optional, default the first waypoint; must lie in the free space
 //! ```
 //!

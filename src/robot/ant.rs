@@ -29,7 +29,7 @@ pub const ACTION_JOINTS: [&str; 8] = [
 pub const THIGHS: [&str; 4] = ["aux_1", "aux_2", "aux_3", "aux_4"];
 /// The shins, legs 1-4; each shin capsule's far cap is the foot.
 pub const SHINS: [&str; 4] = ["shin_1", "shin_2", "shin_3", "shin_4"];
-/// Torso centre height [m] of MuJoCo's qpos0 (legs horizontal, joints at 0).
+/// Torso centre height (m) of MuJoCo's qpos0 (legs horizontal, joints at 0).
 pub const INITIAL_HEIGHT: f32 = 0.75;
 
 /// The ant model from the compiled-in URDF and sidecar.

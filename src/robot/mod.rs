@@ -108,7 +108,7 @@ pub struct InsertOptions {
     pub friction_combine_rule: CoefficientCombineRule,
     /// Collision groups of every robot collider.
     pub collision_groups: InteractionGroups,
-    /// Contact skin [m] of every robot collider (Rapier's analogue of MuJoCo's margin).
+    /// Contact skin (m) of every robot collider (Rapier's analogue of MuJoCo's margin).
     pub contact_skin: f32,
     /// `false`: no contact between any two links of the robot (the ant, MuJoCo
     /// contype/conaffinity). `true`: contacts between all link pairs except a
@@ -172,7 +172,7 @@ pub struct RobotJoint {
     /// Index of the joint's DoF in the multibody's generalized coordinates and
     /// velocities (after the root's 6 free DoFs, if any).
     pub dof: usize,
-    /// Position limits `[lower, upper]` [rad or m]; `None` if unlimited.
+    /// Position limits `[lower, upper]` (rad or m); `None` if unlimited.
     pub limits: Option<[f32; 2]>,
     /// Viscous damping on the DoF [N·m·s/rad or N·s/m].
     pub damping: f32,
@@ -394,7 +394,7 @@ impl RobotHandles {
         }
     }
 
-    /// Writes each joint's coordinate [rad or m] into `out` (one entry per
+    /// Writes each joint's coordinate (rad or m) into `out` (one entry per
     /// joint, in [`Self::joints`] order). A revolute angle is the right-handed
     /// rotation of the child about `axis_parent` from the URDF pose.
     pub fn joint_positions(&self, multibody_joints: &MultibodyJointSet, out: &mut [f32]) {
@@ -512,7 +512,7 @@ impl RobotHandles {
         }
     }
 
-    /// Total mass of the robot's bodies [kg].
+    /// Total mass of the robot's bodies (kg).
     pub fn total_mass(&self, bodies: &RigidBodySet) -> f32 {
         self.bodies.iter().map(|b| bodies[b.handle].mass()).sum()
     }

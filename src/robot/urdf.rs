@@ -138,11 +138,11 @@ pub struct LinkModel {
 /// Mass properties of a body, in its link frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// Mass [kg].
+    /// Mass (kg).
     pub mass: f64,
-    /// Centre of mass [m], in the link frame.
+    /// Centre of mass (m), in the link frame.
     pub com: Vector3<f64>,
-    /// Inertia tensor [kg·m²] about the centre of mass, in link-frame axes.
+    /// Inertia tensor (kg·m²) about the centre of mass, in link-frame axes.
     pub inertia: Matrix3<f64>,
 }
 
@@ -155,7 +155,7 @@ pub struct Collision {
     pub geometry: Geometry,
 }
 
-/// A URDF collision geometry, centred on its frame's origin [m].
+/// A URDF collision geometry, centred on its frame's origin (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Geometry {
     /// Full edge lengths along x, y, z.
@@ -207,7 +207,7 @@ pub struct JointModel {
     pub origin: Isometry3<f64>,
     /// Unit joint axis in the child link frame (the URDF joint frame).
     pub axis: Unit<Vector3<f64>>,
-    /// Position limits `[lower, upper]` [rad or m]; `None` for continuous joints.
+    /// Position limits `[lower, upper]` (rad or m); `None` for continuous joints.
     pub limits: Option<[f64; 2]>,
     /// `<limit effort>` [N·m or N]: the actuator gear.
     pub effort: f64,
@@ -268,7 +268,7 @@ impl RobotModel {
         Ok(model)
     }
 
-    /// Total mass [kg].
+    /// Total mass (kg).
     pub fn total_mass(&self) -> f64 {
         self.links.iter().map(|l| l.inertial.mass).sum()
     }

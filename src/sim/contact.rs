@@ -13,7 +13,7 @@ use rapier3d::prelude::*;
 
 use crate::sim::World;
 
-/// The contact wrench of one body: `[tx, ty, tz, fx, fy, fz]` [N·m, N], world frame.
+/// The contact wrench of one body: `[tx, ty, tz, fx, fy, fz]` (N·m, N), world frame.
 pub type BodyContactForces = [f32; 6];
 
 /// Contact wrenches of a fixed list of bodies, recomputed after a physics step.
@@ -41,7 +41,7 @@ impl ContactForces {
     }
 
     /// Recomputes the wrenches from the contacts the solver used in the world's last
-    /// physics step (impulses divided by `dt`), with torques about `reference` [m, world].
+    /// physics step (impulses divided by `dt`), with torques about `reference` (m, world).
     pub fn update(&mut self, world: &World, reference: Vector) {
         for w in &mut self.wrenches {
             *w = [0.0; 6];

@@ -27,9 +27,9 @@ pub struct LidarConfig {
     pub rays: usize,
     /// Frame of the ray directions.
     pub frame: RayFrame,
-    /// Maximum range [m]: a ray that hits nothing within it reads this value.
+    /// Maximum range (m): a ray that hits nothing within it reads this value.
     pub max_range: f32,
-    /// Height of the scan plane above the floor [m]. The scan is planar (walls are
+    /// Height of the scan plane above the floor (m). The scan is planar (walls are
     /// vertical), so it is cast at a fixed height that every wall reaches.
     pub height: f32,
 }
@@ -95,8 +95,8 @@ impl Lidar {
         ))
     }
 
-    /// Casts every ray from `origin_xy` [m, world] with the scanner's yaw `yaw` [rad]
-    /// (ignored in the world frame) and writes the distance to the nearest wall [m] (or
+    /// Casts every ray from `origin_xy` (m, world) with the scanner's yaw `yaw` (rad)
+    /// (ignored in the world frame) and writes the distance to the nearest wall (m) (or
     /// `max_range`) into `out[k]`. `out` has [`Lidar::len`] entries. A ray starting inside
     /// a wall reads 0.
     pub fn scan(&self, world: &World, origin_xy: [f32; 2], yaw: f32, out: &mut [f32]) {

@@ -13,17 +13,17 @@ use crate::maze::WallBox;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Physics time step [s].
+    /// Physics time step (s).
     pub dt: f32,
     /// Physics steps per environment step.
     pub substeps: usize,
     /// Rapier solver iterations (TGS substeps) per physics step; cost grows linearly.
     pub solver_iterations: usize,
-    /// Natural frequency of the contact constraint softness [Hz] (Rapier's default 30).
+    /// Natural frequency of the contact constraint softness (Hz) (Rapier's default 30).
     pub contact_frequency: f32,
     /// Damping ratio of the contact constraint softness (Rapier's default 10).
     pub contact_damping_ratio: f32,
-    /// Contact skin per collider [m]: resting contacts settle this far apart per collider
+    /// Contact skin per collider (m): resting contacts settle this far apart per collider
     /// (MuJoCo's geom margin: 0.005 per collider reproduces MuJoCo 2.3.7's rest height).
     pub contact_skin: f32,
 }
@@ -42,7 +42,7 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
-    /// Duration of one environment step [s].
+    /// Duration of one environment step (s).
     pub fn env_dt(&self) -> f32 {
         self.dt * self.substeps as f32
     }
@@ -51,7 +51,7 @@ impl SimConfig {
 /// Inserts maze walls into any Rapier sets, as axis-aligned cuboids on one new fixed body:
 /// in [`WALL_GROUP`] (the group the lidar sees), colliding only with colliders that are
 /// members of [`super::ROBOT_GROUP`] (as robots here are, and Rapier's default groups), with
-/// `friction` combined by maximum (MuJoCo's rule), restitution 0 and `contact_skin` [m].
+/// `friction` combined by maximum (MuJoCo's rule), restitution 0 and `contact_skin` (m).
 /// Returns the wall colliders in `walls` order.
 pub fn insert_walls(
     bodies: &mut RigidBodySet,
