@@ -26,16 +26,11 @@ fn maze_validate_accepts_the_shipped_mazes_and_names_a_bad_file() {
         "mazes/d-maze.toml",
         "mazes/10-maze/01.toml",
     ]);
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
+    stdout(&ok);
     let bad = scratch("bad.toml");
     std::fs::write(&bad, "name = \"x\"\nwaypoints = [[0, 0], [3, 4]]\n").unwrap();
     let out = mphrl(&["maze", "validate", bad.to_str().unwrap()]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("bad.toml") && err.contains("waypoints"),
         "{err}"
@@ -55,11 +50,7 @@ fn maze_generate_then_validate_and_show() {
         "--out",
         file.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    stdout(&out);
     assert!(mphrl(&["maze", "validate", file.to_str().unwrap()])
         .status
         .success());
@@ -71,27 +62,17 @@ fn maze_generate_then_validate_and_show() {
         "--out",
         pic.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    stdout(&out);
     assert!(std::fs::metadata(&pic).unwrap().len() > 1000);
 }
 
 #[test]
 fn robot_show_prints_the_ant_and_rejects_a_missing_file() {
     let out = mphrl(&["robot", "show", "robots/ant.urdf"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     assert!(text.contains("hip_1") && text.contains("0.9108"), "{text}");
     let out = mphrl(&["robot", "show", "robots/missing.urdf"]);
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.urdf"));
+    assert!(stderr(&out).contains("missing.urdf"));
 }
 
 #[test]
@@ -114,11 +95,7 @@ fn replay_writes_one_state_row_per_action_row() {
             "--out",
             states.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        stdout(&out);
         let csv = std::fs::read_to_string(&states).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 31, "header + 30 rows");
@@ -135,8 +112,7 @@ fn replay_writes_one_state_row_per_action_row() {
         "--out",
         states.to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("expected 8 actions"));
+    assert!(stderr(&out).contains("expected 8 actions"));
 }
 
 #[test]
@@ -153,15 +129,10 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "8192",
         "--quiet",
     ]);
+    let printed = stdout(&out);
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        stdout.contains("--resume") && stdout.contains(d),
-        "{stdout}"
+        printed.contains("--resume") && printed.contains(d),
+        "{printed}"
     );
     for f in ["config.toml", "metrics.csv", "tasks.csv", "checkpoint.bin"] {
         assert!(dir.join(f).exists(), "{f} missing");
@@ -176,8 +147,7 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "8192",
         "--quiet",
     ]);
-    assert!(!again.status.success());
-    assert!(String::from_utf8_lossy(&again.stderr).contains("holds a run already"));
+    assert!(stderr(&again).contains("holds a run already"));
     let out = mphrl(&[
         "train",
         "point-l-maze-mphrl",
@@ -188,11 +158,7 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "--quiet",
         "--resume",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    stdout(&out);
     let rows = std::fs::read_to_string(dir.join("metrics.csv"))
         .unwrap()
         .lines()
@@ -208,8 +174,7 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "--out",
         scratch("never").to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("bad-config.toml") && err.contains("budget"),
         "{err}"
@@ -219,13 +184,8 @@ fn train_writes_a_run_directory_and_resumes_it() {
     for (name, magic) in [("episode.png", &b"\x89PNG"[..]), ("episode.gif", b"GIF89a")] {
         let pic = dir.join(name);
         let out = mphrl(&["render", d, "--maze", maze, "--out", pic.to_str().unwrap()]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        assert!(stdout.contains("subpolicy shares 1:"), "{stdout}");
+        let printed = stdout(&out);
+        assert!(printed.contains("subpolicy shares 1:"), "{printed}");
         assert!(std::fs::read(&pic).unwrap().starts_with(magic), "{name}");
     }
     // Something that is not a checkpoint is named in the error.
@@ -237,8 +197,7 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "--out",
         "x.png",
     ]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("metrics.csv") && err.contains("not an mphrl checkpoint"),
         "{err}"
@@ -249,8 +208,7 @@ fn train_writes_a_run_directory_and_resumes_it() {
 #[test]
 fn presets_lists_every_preset_with_a_line() {
     let out = mphrl(&["presets"]);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     for name in [
         "quickstart",
         "point-10-maze-mphrl",
@@ -272,6 +230,7 @@ fn exe() -> String {
         .to_string()
 }
 
+/// The stdout of a command that must have succeeded.
 fn stdout(out: &std::process::Output) -> String {
     assert!(
         out.status.success(),
@@ -279,6 +238,16 @@ fn stdout(out: &std::process::Output) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The stderr of a command that must have failed.
+fn stderr(out: &std::process::Output) -> String {
+    assert!(
+        !out.status.success(),
+        "expected a failure: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 #[test]
@@ -350,8 +319,7 @@ fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
         (["--seeds", "0..2", "--shard", "2/2"], "--shard 2/2"),
     ] {
         let out = mphrl(&[&["sweep", "quickstart", "--list"][..], &args[..]].concat());
-        assert!(!out.status.success());
-        assert!(String::from_utf8_lossy(&out.stderr).contains(message));
+        assert!(stderr(&out).contains(message));
     }
     let out = mphrl(&["sweep", "no-such-preset", "--seeds", "0..2", "--list"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-preset"));
@@ -483,8 +451,7 @@ fn report_names_a_malformed_file() {
         "--out",
         scratch("r").to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(err.contains("not-a-run: not a run directory"), "{err}");
 }
 
@@ -508,13 +475,8 @@ fn expert_solves_a_task_and_its_actions_replay_to_the_same_states() {
         "--gif",
         gif.to_str().unwrap(),
     ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(stdout.starts_with("task-2 seed 1: solved in "), "{stdout}");
+    let text = stdout(&out);
+    assert!(text.starts_with("task-2 seed 1: solved in "), "{text}");
     let gif_bytes = std::fs::read(&gif).unwrap();
     assert_eq!(&gif_bytes[..3], b"GIF");
 
@@ -530,13 +492,9 @@ fn expert_solves_a_task_and_its_actions_replay_to_the_same_states() {
         "--out",
         replayed.to_str().unwrap(),
     ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(stdout.contains("(solved)"), "{stdout}");
+    let printed = String::from_utf8_lossy(&out.stdout);
+    stdout(&out);
+    assert!(printed.contains("(solved)"), "{printed}");
     let a = std::fs::read_to_string(&states).unwrap();
     let b = std::fs::read_to_string(&replayed).unwrap();
     assert_eq!(a, b, "the replay reproduces the expert's states exactly");
@@ -550,8 +508,7 @@ fn expert_solves_a_task_and_its_actions_replay_to_the_same_states() {
 #[test]
 fn pick_place_bad_input_gets_clear_errors() {
     let out = mphrl(&["expert", "--task", "task-8"]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("--task task-8") && err.contains("task-0 .. task-7"),
         "{err}"
@@ -569,8 +526,7 @@ fn pick_place_bad_input_gets_clear_errors() {
         "--out",
         states.to_str().unwrap(),
     ]);
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("short.csv: line 2: expected 5 actions"),
         "{err}"
@@ -588,8 +544,8 @@ fn pick_place_bad_input_gets_clear_errors() {
         "--out",
         states.to_str().unwrap(),
     ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("finite"), "{err}");
+    let err = stderr(&out);
+    assert!(err.contains("finite"), "{err}");
 }
 
 #[test]
@@ -614,11 +570,7 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
         "128",
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    stdout(&out);
     let gif = dir.join("episode.gif");
     let r = run.to_str().unwrap();
     let out = mphrl(&[
@@ -631,11 +583,7 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
         "--frame-every",
         "100",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    stdout(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("subpolicy shares 1:"));
     assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
     // A maze instead of a task, or a still picture, is a clear error.
@@ -644,8 +592,7 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
         vec!["render", r, "--task", "0", "--out", "x.png"],
     ] {
         let out = mphrl(&args);
-        assert!(!out.status.success());
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = stderr(&out);
         assert!(
             err.contains("give --task") || err.contains("side-view GIF"),
             "{err}"
