@@ -128,19 +128,7 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
             .map(|_| AntMaze::new(l_maze(), AntMazeConfig::default()))
             .collect();
         let mut v = VecEnv::new(envs, 3).with_threads(threads);
-        let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let mut trace = Vec::new();
-        for _ in 0..40 {
-            let a: Vec<f32> = (0..16).map(|_| rng.random_range(-1.0..1.0)).collect();
-            v.step(&a);
-            trace.extend(
-                v.actors()
-                    .iter()
-                    .flat_map(|a| a.observation())
-                    .map(|x| x.to_bits()),
-            );
-        }
-        trace
+        common::random_action_trace(&mut v, 40, 2)
     };
     assert_eq!(ant_run(1), ant_run(2));
 }

@@ -598,7 +598,7 @@ fn sweep(
         }
         return Ok(());
     }
-    let name = |i: usize| format!("{} seed {}", runs[i].name, runs[i].seed);
+    let name = |i: usize| format!("{} seed {}", runs[i].config.name, runs[i].config.seed);
     say!(
         "sweep: {} run(s), {} at a time",
         runs.len(),

@@ -139,13 +139,10 @@ impl Shard {
 pub struct SweepRun {
     /// The preset name or configuration file, as `mphrl train` takes it.
     pub what: String,
-    /// The configuration's name (the preset's name).
-    pub name: String,
-    /// The run's seed.
-    pub seed: u64,
     /// The run directory, `OUT/NAME/seed-S`.
     pub dir: PathBuf,
-    /// The configuration the run trains (the preset or file with `seed`).
+    /// The configuration the run trains (the preset or file with the run's seed; its
+    /// name and seed name the run).
     pub config: TrainConfig,
 }
 
@@ -165,7 +162,7 @@ impl SweepRun {
             "train".to_string(),
             self.what.clone(),
             "--seed".into(),
-            self.seed.to_string(),
+            self.config.seed.to_string(),
             "--out".into(),
             self.dir.display().to_string(),
             "--resume".into(),
@@ -200,7 +197,7 @@ impl SweepRun {
                          (compare its config.toml); move it away or choose another --out",
                         self.dir.display(),
                         self.what,
-                        self.seed
+                        self.config.seed
                     ))
                 }
             }
@@ -234,8 +231,6 @@ pub fn plan(what: &[String], seeds: &[u64], out: &Path) -> Result<Vec<SweepRun>,
         .flat_map(|(config, w)| {
             seeds.iter().map(move |&seed| SweepRun {
                 what: (*w).clone(),
-                name: config.name.clone(),
-                seed,
                 dir: out.join(&config.name).join(format!("seed-{seed}")),
                 config: TrainConfig {
                     seed,
