@@ -256,7 +256,6 @@ impl std::fmt::Display for Ratio {
     }
 }
 
-/// The maze's name, or its file when it cannot be read from here.
 /// A task's name: the maze's name for a maze file, else the id itself (pick-and-place).
 fn task_name(id: &str) -> String {
     Maze::from_file(id).map_or_else(|_| id.to_string(), |m| m.name().to_string())
