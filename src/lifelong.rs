@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::env::{ActorState, Env, VecEnv};
 use crate::experiment::config::{ConfigError, Task, TaskError, TrainConfig};
 use crate::experiment::primitives::{learn_corridor_primitives, LearnError};
-use crate::io::write_atomic;
+use crate::io::{write_atomic, FileLock, LockError};
 use crate::mphrl::{
     Agent, AgentConfig, IterationStats, Method, MixturePolicy, PrimitivesConfig, TaskProgress,
 };
@@ -32,8 +32,14 @@ pub struct LifelongConfig {
     pub task_budget: u64,
     /// Moving success rate at which a task counts as solved.
     pub success_threshold: f32,
-    /// Iterations in the moving average (restarted per task).
+    /// Iterations in the moving average (restarted per task; only iterations in which
+    /// episodes ended count).
     pub success_window: usize,
+    /// Iterations the moving average needs before a task can count as solved (1 to
+    /// `success_window`). The default, the full window, is the paper's "moving average
+    /// over 10 iterations"; 1 is the authors' code, which averages however many entries its
+    /// list holds, so a task can pass on one lucky iteration.
+    pub min_window: usize,
     /// RESET per task: re-initialize the gating controller, its target, the value
     /// baseline, the normalizer and the optimizers (the paper: on).
     pub reset: bool,
@@ -59,6 +65,7 @@ impl Default for LifelongConfig {
             task_budget: 30_000_000,
             success_threshold: 0.8,
             success_window: 10,
+            min_window: 10,
             reset: true,
             transfer_gating: false,
             reinit_subpolicies: false,
@@ -116,6 +123,20 @@ pub fn run_over(ended: &[TaskRecord], tasks: usize, lifelong: &LifelongConfig) -
     ended.len() >= tasks || (lifelong.stop_at_unsolved && ended.last().is_some_and(|t| !t.solved))
 }
 
+/// The moving success rate of a task's `window` (the success rates of its last
+/// iterations in which episodes ended; 0 when empty) and whether the task counts as
+/// solved: the window holds at least `min_window` entries and its mean reaches the
+/// threshold.
+pub fn moving_success(window: &[f32], lifelong: &LifelongConfig) -> (f32, bool) {
+    let moving = if window.is_empty() {
+        0.0
+    } else {
+        window.iter().sum::<f32>() / window.len() as f32
+    };
+    let solved = window.len() >= lifelong.min_window && moving >= lifelong.success_threshold;
+    (moving, solved)
+}
+
 /// One row of `metrics.csv`.
 #[derive(Clone, Debug, Serialize)]
 pub struct IterationRecord {
@@ -168,6 +189,9 @@ pub enum RunError {
     /// Learning the model primitives the run needs.
     #[error(transparent)]
     Primitives(#[from] LearnError),
+    /// Another process trains in the run directory.
+    #[error(transparent)]
+    Lock(#[from] LockError),
     /// A file of the run directory.
     #[error("{file}: {message}")]
     File {
@@ -176,6 +200,12 @@ pub enum RunError {
         /// What went wrong.
         message: String,
     },
+}
+
+/// Creates `dir` if needed and takes its run lock.
+fn lock_dir(dir: &Path) -> Result<FileLock, RunError> {
+    std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+    Ok(FileLock::acquire(&Run::lock_path(dir))?)
 }
 
 fn file_error(path: &Path, message: impl std::fmt::Display) -> RunError {
@@ -205,6 +235,8 @@ pub struct Run {
     agent: Agent,
     state: RunState,
     envs: Option<VecEnv<Box<dyn Env>>>,
+    /// Held while the run is open: a second process on the directory is refused.
+    _lock: FileLock,
 }
 
 impl Run {
@@ -213,17 +245,59 @@ impl Run {
         dir.join("checkpoint.bin")
     }
 
+    /// The lock file of a run directory (it holds the pid of the process training it).
+    pub fn lock_path(dir: &Path) -> PathBuf {
+        dir.join("run.lock")
+    }
+
+    /// Opens the run in `dir`: with `resume`, continues it from its checkpoint, or starts
+    /// it cleanly if it was stopped before its first checkpoint (it has nothing to lose);
+    /// without, starts a new run ([`Run::create`]).
+    pub fn open(config: TrainConfig, dir: &Path, resume: bool) -> Result<Self, RunError> {
+        if resume && Self::checkpoint_path(dir).exists() {
+            Self::resume(config, dir)
+        } else if resume {
+            Self::restart_unstarted(config, dir)
+        } else {
+            Self::create(config, dir)
+        }
+    }
+
     /// Starts a new run in `dir` (created if needed; refused if it already holds a run,
     /// so nothing is overwritten).
     pub fn create(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
         config.validate("<config>")?;
+        let lock = lock_dir(dir)?;
         if Self::checkpoint_path(dir).exists() || dir.join("metrics.csv").exists() {
             return Err(file_error(
                 dir,
                 "holds a run already: resume it (--resume) or choose another directory",
             ));
         }
-        std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+        Self::start(config, dir, lock)
+    }
+
+    /// A run stopped before its first checkpoint (its directory has `config.toml` and
+    /// headers, perhaps learned primitives, but no `checkpoint.bin`) starts again from the
+    /// beginning, reusing what it had learned before its first iteration. A directory of
+    /// another experiment is refused.
+    fn restart_unstarted(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
+        config.validate("<config>")?;
+        let lock = lock_dir(dir)?;
+        let config_path = dir.join("config.toml");
+        if config_path.exists() {
+            let theirs = TrainConfig::from_file(&config_path)?;
+            if !theirs.same_experiment(&config) {
+                return Err(file_error(
+                    &config_path,
+                    "belongs to a run of another configuration: choose another directory",
+                ));
+            }
+        }
+        Self::start(config, dir, lock)
+    }
+
+    fn start(config: TrainConfig, dir: &Path, lock: FileLock) -> Result<Self, RunError> {
         let tasks = config.env.load_tasks()?;
         let probe = config.env.build(&tasks[0]);
         let mut agent = Agent::new(
@@ -244,6 +318,7 @@ impl Run {
             agent,
             state: RunState::default(),
             envs: None,
+            _lock: lock,
         };
         run.write_metrics_header()?;
         run.write_tasks()?;
@@ -253,6 +328,7 @@ impl Run {
     /// Continues the run in `dir` from its checkpoint. `config` must be the run's own
     /// (the one in its `config.toml`); another is refused.
     pub fn resume(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
+        let lock = lock_dir(dir)?;
         let path = Self::checkpoint_path(dir);
         let ck = read_checkpoint(&path)?;
         let same = TrainConfig::from_toml_str(&ck.config, &path.display().to_string())
@@ -280,8 +356,11 @@ impl Run {
             agent,
             state: ck.state,
             envs: None,
+            _lock: lock,
         };
-        if !run.state.finished(run.tasks.len(), &run.config.lifelong) {
+        // A checkpoint written as a task ended has no actors: the next task's are built
+        // fresh, as in a run that never stopped.
+        if !ck.actors.is_empty() && !run.state.finished(run.tasks.len(), &run.config.lifelong) {
             let mut envs = run.build_envs();
             envs.load_state(&ck.actors)
                 .map_err(|e| file_error(&path, e))?;
@@ -364,11 +443,7 @@ impl Run {
                     s.window.remove(0);
                 }
             }
-            let moving = if s.window.is_empty() {
-                0.0
-            } else {
-                s.window.iter().sum::<f32>() / s.window.len() as f32
-            };
+            let (moving, solved) = moving_success(&s.window, &lc);
             let record = IterationRecord {
                 task: s.task,
                 iteration: s.iteration,
@@ -384,7 +459,6 @@ impl Run {
                 tasks: &self.tasks,
             };
             observer.iteration(&info, &record);
-            let solved = moving >= lc.success_threshold;
             if solved || self.state.task_timesteps >= lc.task_budget {
                 let task = TaskRecord {
                     index: self.state.task,
@@ -503,21 +577,107 @@ impl Run {
     fn truncate_metrics(&self) -> Result<(), RunError> {
         let path = self.metrics_path();
         let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
-        let keep: Vec<&str> = text
-            .lines()
-            .take(1 + self.state.iteration as usize)
-            .collect();
-        write_atomic(&path, (keep.join("\n") + "\n").as_bytes()).map_err(|e| file_error(&path, e))
+        let kept = metrics_through(&text, self.state.iteration, &path)?;
+        write_atomic(&path, kept.as_bytes()).map_err(|e| file_error(&path, e))
     }
 
     fn write_tasks(&self) -> Result<(), RunError> {
         let path = self.dir.join("tasks.csv");
-        let mut text = String::from("task,name,timesteps,solved\n");
-        for t in &self.state.tasks {
-            text += &format!("{},{},{},{}\n", t.index, t.name, t.timesteps, t.solved);
-        }
-        write_atomic(&path, text.as_bytes()).map_err(|e| file_error(&path, e))
+        write_atomic(&path, tasks_csv(&self.state.tasks).as_bytes())
+            .map_err(|e| file_error(&path, e))
     }
+}
+
+/// The header and the first `iteration` rows of `metrics.csv` (`text`, read from `path`):
+/// the rows a checkpoint at that iteration accounts for. Fewer rows are an error: the file
+/// lost rows the checkpoint counts.
+fn metrics_through(text: &str, iteration: u64, path: &Path) -> Result<String, RunError> {
+    let rows = 1 + iteration as usize;
+    let kept: Vec<&str> = text.lines().take(rows).collect();
+    if kept.len() < rows {
+        return Err(file_error(
+            path,
+            format!(
+                "has {} rows, the checkpoint is at iteration {iteration}: rows are missing \
+                 (copy a live run with `mphrl snapshot`, which keeps the two consistent)",
+                kept.len().saturating_sub(1)
+            ),
+        ));
+    }
+    Ok(kept.join("\n") + "\n")
+}
+
+/// `tasks.csv`: one row per finished task.
+fn tasks_csv(tasks: &[TaskRecord]) -> String {
+    let mut text = String::from("task,name,timesteps,solved\n");
+    for t in tasks {
+        text += &format!("{},{},{},{}\n", t.index, t.name, t.timesteps, t.solved);
+    }
+    text
+}
+
+/// What [`snapshot`] copied.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// The directory written.
+    pub dir: PathBuf,
+    /// Iterations the copy holds (the checkpoint's).
+    pub iteration: u64,
+    /// Steps of the whole run the copy holds (steps).
+    pub total_timesteps: u64,
+    /// Bytes written.
+    pub bytes: u64,
+}
+
+/// Copies the resumable state of the run in `src` (perhaps still training) to `dest`:
+/// `checkpoint.bin`, and `config.toml`, `tasks.csv` and `metrics.csv` as of that
+/// checkpoint (rows a live run appended after it are left out, so the copy is consistent),
+/// the saved subpolicies and learned primitives. `mphrl train ... --out DEST --resume`
+/// continues the copy exactly as the original would have. Refused while another process
+/// trains in `dest`.
+pub fn snapshot(src: &Path, dest: &Path) -> Result<Snapshot, RunError> {
+    let ck_path = Run::checkpoint_path(src);
+    // The checkpoint first: metrics.csv is appended before each checkpoint is written, so
+    // read after it, it holds at least the checkpoint's rows.
+    let ck_bytes = std::fs::read(&ck_path).map_err(|e| file_error(&ck_path, e))?;
+    let ck = decode_checkpoint(&ck_bytes, &ck_path)?;
+    let metrics_path = src.join("metrics.csv");
+    let metrics =
+        std::fs::read_to_string(&metrics_path).map_err(|e| file_error(&metrics_path, e))?;
+    let metrics = metrics_through(&metrics, ck.state.iteration, &metrics_path)?;
+    let _lock = lock_dir(dest)?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![
+        ("config.toml".into(), ck.config.clone().into_bytes()),
+        ("tasks.csv".into(), tasks_csv(&ck.state.tasks).into_bytes()),
+        ("metrics.csv".into(), metrics.into_bytes()),
+    ];
+    let mut extra: Vec<String> = (1..=ck.state.tasks.len())
+        .map(|n| format!("policy-after-task-{n}.json"))
+        .collect();
+    extra.push("primitives.json".into());
+    for name in extra {
+        let path = src.join(&name);
+        match std::fs::read(&path) {
+            Ok(bytes) => files.push((name, bytes)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(file_error(&path, e)),
+        }
+    }
+    // The checkpoint last: a copy interrupted half-way has no checkpoint newer than its
+    // metrics.
+    files.push(("checkpoint.bin".into(), ck_bytes));
+    let mut bytes = 0;
+    for (name, content) in &files {
+        let path = dest.join(name);
+        write_atomic(&path, content).map_err(|e| file_error(&path, e))?;
+        bytes += content.len() as u64;
+    }
+    Ok(Snapshot {
+        dir: dest.to_path_buf(),
+        iteration: ck.state.iteration,
+        total_timesteps: ck.state.total_timesteps,
+        bytes,
+    })
 }
 
 /// Column names of `metrics.csv`.
@@ -544,6 +704,10 @@ pub const METRICS_HEADER: [&str; 18] = [
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {
     let bytes = std::fs::read(path).map_err(|e| file_error(path, e))?;
+    decode_checkpoint(&bytes, path)
+}
+
+fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<Checkpoint, RunError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(file_error(path, "not an mphrl checkpoint (bad header)"));
     }

@@ -331,52 +331,63 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Every metrics column but the wall-clock speed.
+fn metric_rows(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect()
+}
+
+fn read(path: std::path::PathBuf) -> String {
+    std::fs::read_to_string(path).unwrap()
+}
+
+/// Two point-maze tasks that do not stop at an unsolved one, and the same run trained
+/// without a stop (its directory and the steps its first task took).
+fn two_task_run(name: &str) -> (TrainConfig, PathBuf, u64) {
+    let tasks = vec![maze("l-maze.toml"), maze("10-maze/01.toml")];
+    let mut config = point_config(name, tasks, Method::Mphrl, LabelScheme::Corridor, 60_000);
+    config.lifelong.stop_at_unsolved = false;
+    let whole = scratch(&format!("{name}-whole"));
+    let (run, _) = train(config.clone(), &whole);
+    let first = run.state().tasks[0].timesteps;
+    (config, whole, first)
+}
+
 #[test]
 fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
-    let tasks = vec![maze("l-maze.toml"), maze("10-maze/01.toml")];
-    let mut config = point_config(
-        "resume",
-        tasks,
-        Method::Mphrl,
-        LabelScheme::Corridor,
-        60_000,
-    );
-    config.lifelong.stop_at_unsolved = false;
-    let whole = scratch("whole");
-    let (_, _) = train(config.clone(), &whole);
+    let (config, whole, first) = two_task_run("resume");
+    let iteration = (config.agent.ppo.actors * config.agent.ppo.steps_per_actor) as u64;
+    assert!(first >= 2 * iteration, "task 1 took {first} steps");
 
+    // Stops mid-task, exactly at the first task's end (its checkpoint holds no actors),
+    // and one iteration into the second task; the last part on another thread count.
     let parts = scratch("parts");
+    let stops = [first / iteration / 2 * iteration, first, first + iteration];
     let mut run = Run::create(config.clone(), &parts).unwrap();
-    assert!(!run.train(Some(30_000), &mut Recorder::default()).unwrap());
+    for stop in stops {
+        assert!(!run.train(Some(stop), &mut Recorder::default()).unwrap());
+        assert_eq!(run.state().total_timesteps, stop);
+        drop(run);
+        run = Run::resume(config.clone(), &parts).unwrap();
+    }
     drop(run);
-    let mut run = Run::resume(config.clone(), &parts).unwrap();
-    assert!(
-        run.train(Some(70_000), &mut Recorder::default()).unwrap()
-            || run.state().total_timesteps >= 70_000
-    );
-    drop(run);
-    // Resumed on another thread count: the same experiment, the same numbers.
     let mut fewer_threads = config.clone();
     fewer_threads.threads = Some(1);
     let mut run = Run::resume(fewer_threads, &parts).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
+    drop(run);
+    assert!(metric_rows(&whole).len() > 10);
+    assert_eq!(metric_rows(&whole), metric_rows(&parts));
+    assert_eq!(read(whole.join("tasks.csv")), read(parts.join("tasks.csv")));
 
-    // Every metrics column but the wall-clock speed is identical.
-    let rows = |dir: &PathBuf| -> Vec<String> {
-        std::fs::read_to_string(dir.join("metrics.csv"))
-            .unwrap()
-            .lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect()
-    };
-    assert!(rows(&whole).len() > 10);
-    assert_eq!(rows(&whole), rows(&parts));
-    assert_eq!(
-        std::fs::read_to_string(whole.join("tasks.csv")).unwrap(),
-        std::fs::read_to_string(parts.join("tasks.csv")).unwrap()
-    );
-
-    // Another configuration, a corrupt file: clear errors, nothing destroyed.
+    // Another configuration, a torn or foreign checkpoint: clear errors, and the run's
+    // files are left as they were.
+    let ck = Run::checkpoint_path(&parts);
+    let good = std::fs::read(&ck).unwrap();
+    let metrics = read(parts.join("metrics.csv"));
     let mut other = config.clone();
     other.agent.policy_hidden = vec![32, 32];
     let err = Run::resume(other, &parts).err().unwrap().to_string();
@@ -384,27 +395,144 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
         err.contains("checkpoint.bin") && err.contains("another configuration"),
         "{err}"
     );
-    let ck = Run::checkpoint_path(&parts);
-    let good = std::fs::read(&ck).unwrap();
-    std::fs::write(&ck, &good[..good.len() / 2]).unwrap();
-    let err = Run::resume(config.clone(), &parts)
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(
-        err.contains("checkpoint.bin") && err.contains("corrupt"),
-        "{err}"
-    );
-    std::fs::write(&ck, b"not a checkpoint").unwrap();
-    let err = Run::resume(config.clone(), &parts)
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(err.contains("not an mphrl checkpoint"), "{err}");
+    for (torn, expected) in [
+        (good[..good.len() / 2].to_vec(), "corrupt"),
+        (b"not a checkpoint".to_vec(), "not an mphrl checkpoint"),
+        (Vec::new(), "not an mphrl checkpoint"),
+    ] {
+        std::fs::write(&ck, &torn).unwrap();
+        let err = Run::resume(config.clone(), &parts)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("checkpoint.bin") && err.contains(expected),
+            "{err}"
+        );
+        assert_eq!(
+            std::fs::read(&ck).unwrap(),
+            torn,
+            "the checkpoint was rewritten"
+        );
+        assert_eq!(read(parts.join("metrics.csv")), metrics);
+    }
     let err = Run::create(config, &parts).err().unwrap().to_string();
     assert!(err.contains("holds a run already"), "{err}");
     let _ = std::fs::remove_dir_all(&whole);
     let _ = std::fs::remove_dir_all(&parts);
+}
+
+#[test]
+fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_exactly() {
+    let (config, whole, first) = two_task_run("unstarted");
+
+    // Stopped before its first checkpoint: config.toml and headers, no checkpoint.bin.
+    let dir = scratch("unstarted");
+    drop(Run::create(config.clone(), &dir).unwrap());
+    assert!(!Run::checkpoint_path(&dir).exists());
+    let mut other = config.clone();
+    other.seed = 9;
+    let err = Run::open(other, &dir, true).err().unwrap().to_string();
+    assert!(
+        err.contains("config.toml") && err.contains("another configuration"),
+        "{err}"
+    );
+    let mut run = Run::open(config.clone(), &dir, true).unwrap();
+    assert!(!run
+        .train(Some(first + 2048), &mut Recorder::default())
+        .unwrap());
+
+    // A copy taken while the run had appended a row its checkpoint does not hold yet.
+    let live = read(dir.join("metrics.csv"));
+    let extra = live.lines().last().unwrap().to_string();
+    std::fs::write(dir.join("metrics.csv"), format!("{live}{extra}\n")).unwrap();
+    let copy = scratch("copy");
+    let s = mphrl::lifelong::snapshot(&dir, &copy).unwrap();
+    assert_eq!(s.total_timesteps, first + 2048);
+    assert_eq!(read(copy.join("metrics.csv")), live);
+    assert!(copy.join("policy-after-task-1.json").exists());
+    drop(run);
+    let mut run = Run::open(config, &copy, true).unwrap();
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+    drop(run);
+    assert_eq!(metric_rows(&whole), metric_rows(&copy));
+    assert_eq!(read(whole.join("tasks.csv")), read(copy.join("tasks.csv")));
+
+    // Rows lost behind the checkpoint's back are an error, not a silent hole.
+    let metrics = read(copy.join("metrics.csv"));
+    let short: Vec<&str> = metrics.lines().take(3).collect();
+    std::fs::write(copy.join("metrics.csv"), short.join("\n") + "\n").unwrap();
+    let err = mphrl::lifelong::snapshot(&copy, &scratch("copy2"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("metrics.csv") && err.contains("rows are missing"),
+        "{err}"
+    );
+    for d in [whole, dir, copy] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn a_second_process_on_a_run_directory_is_refused_until_the_first_ends() {
+    let config = point_config(
+        "lock",
+        vec![maze("l-maze.toml")],
+        Method::Ppo,
+        LabelScheme::Corridor,
+        4096,
+    );
+    let dir = scratch("lock");
+    let lock = Run::lock_path(&dir);
+    let run = Run::create(config.clone(), &dir).unwrap();
+    let pid = std::process::id().to_string();
+    assert_eq!(mphrl::io::FileLock::holder(&lock), Some(pid.clone()));
+    for second in [
+        Run::open(config.clone(), &dir, true),
+        Run::create(config.clone(), &dir),
+    ] {
+        let err = second.err().unwrap().to_string();
+        assert!(
+            err.contains("run.lock") && err.contains(&format!("pid {pid}")),
+            "{err}"
+        );
+    }
+    drop(run);
+    // The file stays behind with a pid, but nobody holds it: a stale lock is taken over.
+    assert!(lock.exists());
+    assert_eq!(mphrl::io::FileLock::holder(&lock), None);
+    let mut run = Run::open(config, &dir, true).unwrap();
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_task_counts_as_solved_only_on_a_full_window_unless_told_otherwise() {
+    use mphrl::lifelong::moving_success;
+    let paper = LifelongConfig::default();
+    assert_eq!((paper.success_window, paper.min_window), (10, 10));
+    let authors = LifelongConfig {
+        min_window: 1,
+        ..LifelongConfig::default()
+    };
+    // One lucky iteration: the authors' rule passes it, the paper's waits for ten.
+    assert_eq!(moving_success(&[1.0], &authors), (1.0, true));
+    assert_eq!(moving_success(&[1.0], &paper), (1.0, false));
+    assert_eq!(moving_success(&[], &paper), (0.0, false));
+    let nine = [0.9f32; 9];
+    assert!(!moving_success(&nine, &paper).1);
+    let mut ten = nine.to_vec();
+    ten.push(0.5);
+    let (m, solved) = moving_success(&ten, &paper);
+    assert!((m - 0.86).abs() < 1e-6 && solved, "{m}");
+    ten[8] = 0.0;
+    ten[9] = 0.0;
+    assert!(
+        !moving_success(&ten, &paper).1,
+        "a mean of 0.72 is below 0.8"
+    );
 }
 
 #[test]

@@ -90,7 +90,8 @@ enum Command {
         /// Run directory (default: runs/NAME/seed-SEED).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Continue the run in the directory from its checkpoint.
+        /// Continue the run in the directory from its checkpoint (a run stopped before its
+        /// first checkpoint starts again from the beginning).
         #[arg(long)]
         resume: bool,
         /// Stop after this many environment steps in all (resumable).
@@ -173,6 +174,25 @@ enum Command {
     },
     /// Lists the presets, one line each.
     Presets,
+    /// How runs are doing: task, steps, moving success, last return, speed, time to the
+    /// task's budget, whether a process trains them now, the checkpoint's age.
+    Status {
+        /// Run directories (a directory holding run directories, such as a sweep's OUT, is
+        /// searched for them).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+    },
+    /// Copies runs' resumable state (checkpoint, config, metrics and tasks as of that
+    /// checkpoint, saved subpolicies) into INTO/NAME/seed-S, consistent even while they
+    /// train; `mphrl train ... --out INTO/NAME/seed-S --resume` continues a copy exactly.
+    Snapshot {
+        /// Run directories (or directories holding them).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Where the copies go.
+        #[arg(long)]
+        into: PathBuf,
+    },
     /// Pictures of what a run learned: one episode of its agent in a maze, from above, the
     /// path coloured by the subpolicy that acted (PNG/SVG), or animated with the bodies (GIF).
     Render {
@@ -418,6 +438,29 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Command::Status { runs } => {
+            for dir in run_dirs(&runs)? {
+                say!("{}", mphrl::experiment::status::RunHealth::of(&dir)?);
+            }
+            Ok(())
+        }
+        Command::Snapshot { runs, into } => {
+            for dir in run_dirs(&runs)? {
+                let results = mphrl::experiment::results::RunResults::load(&dir)?;
+                let c = &results.config;
+                let dest = into.join(&c.name).join(format!("seed-{}", c.seed));
+                let s = mphrl::lifelong::snapshot(&dir, &dest)?;
+                say!(
+                    "{} -> {}: iteration {}, {} steps, {:.1} MB",
+                    dir.display(),
+                    s.dir.display(),
+                    s.iteration,
+                    s.total_timesteps,
+                    s.bytes as f64 / 1e6
+                );
+            }
+            Ok(())
+        }
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
                 say!("{:<32} {}", p.name, p.description);
@@ -623,6 +666,38 @@ fn sweep(
     Ok(())
 }
 
+/// The run directories named by `paths`: each path that holds a `config.toml`, else the
+/// run directories below it (a sweep's `OUT/NAME/seed-S`), in name order.
+fn run_dirs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    fn walk(dir: &Path, found: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        if dir.join("config.toml").is_file() {
+            found.push(dir.to_path_buf());
+            return Ok(());
+        }
+        let mut children: Vec<PathBuf> = std::fs::read_dir(dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        children.sort();
+        for c in children {
+            walk(&c, found)?;
+        }
+        Ok(())
+    }
+    let mut found = Vec::new();
+    for p in paths {
+        let before = found.len();
+        walk(p, &mut found).with_context(|| format!("{}: cannot read", p.display()))?;
+        if found.len() == before {
+            bail!(
+                "{}: holds no run directory (no config.toml in it or below it)",
+                p.display()
+            );
+        }
+    }
+    Ok(found)
+}
+
 /// `mphrl train`.
 fn train(
     what: &str,
@@ -648,11 +723,7 @@ fn train(
     }
     let dir =
         out.unwrap_or_else(|| PathBuf::from(format!("runs/{}/seed-{}", config.name, config.seed)));
-    let mut run = if resume && Run::checkpoint_path(&dir).exists() {
-        Run::resume(config.clone(), &dir)?
-    } else {
-        Run::create(config.clone(), &dir)?
-    };
+    let mut run = Run::open(config.clone(), &dir, resume)?;
     let tasks = run.tasks().len();
     say!(
         "training {} (seed {}) on {} task(s); results in {}",

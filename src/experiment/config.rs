@@ -247,6 +247,13 @@ impl TrainConfig {
         if self.lifelong.success_window == 0 || self.lifelong.task_budget == 0 {
             return bad("lifelong.success_window and lifelong.task_budget must be positive".into());
         }
+        let l = &self.lifelong;
+        if !(1..=l.success_window).contains(&l.min_window) {
+            return bad(format!(
+                "lifelong.min_window: expected 1..={} (at most success_window), found {}",
+                l.success_window, l.min_window
+            ));
+        }
         Ok(())
     }
 }

@@ -6,6 +6,7 @@ pub mod presets;
 pub mod primitives;
 pub mod report;
 pub mod results;
+pub mod status;
 pub mod sweep;
 
 pub use config::{ConfigError, EnvConfig, TrainConfig};

@@ -52,6 +52,8 @@ pub struct CurvePoint {
     pub moving_success_rate: f64,
     /// Mean return of the episodes that ended in the iteration (NaN when none ended).
     pub mean_return: f64,
+    /// Environment steps per second of wall time in the iteration (steps/s).
+    pub steps_per_second: f64,
 }
 
 /// Where a run is.
@@ -226,6 +228,7 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
         "task_timesteps",
         "moving_success_rate",
         "mean_return",
+        "steps_per_second",
     ];
     columns(text, path, &names)?
         .into_iter()
@@ -236,6 +239,7 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
                 task_timesteps: parse(f[2], path, n, names[2], "a step count")?,
                 moving_success_rate: parse(f[3], path, n, names[3], "a number")?,
                 mean_return: parse(f[4], path, n, names[4], "a number or NaN")?,
+                steps_per_second: parse(f[5], path, n, names[5], "a number")?,
             })
         })
         .collect()

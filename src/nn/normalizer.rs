@@ -157,7 +157,7 @@ impl RunningNormalizer {
     pub fn update(&mut self, batch: &[f32]) {
         let dim = self.dim();
         assert!(
-            dim > 0 && batch.len() % dim == 0,
+            dim > 0 && batch.len().is_multiple_of(dim),
             "RunningNormalizer::update: batch length {} is not a multiple of dim {dim}",
             batch.len()
         );

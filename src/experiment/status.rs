@@ -1,0 +1,141 @@
+//! The health of runs at a glance (`mphrl status`): where each run is, how fast it goes,
+//! when its task's budget runs out, whether a process trains it now, and how old its
+//! checkpoint is; read from the run directory's files alone.
+
+use std::path::Path;
+use std::time::{Duration, SystemTime};
+
+use super::results::{ResultsError, RunResults, RunStatus};
+use crate::io::FileLock;
+use crate::lifelong::Run;
+
+/// Iterations whose speed is averaged for the estimate.
+const SPEED_WINDOW: usize = 10;
+
+/// One run's health.
+#[derive(Clone, Debug)]
+pub struct RunHealth {
+    /// The run's results (configuration, finished tasks, curve).
+    pub results: RunResults,
+    /// Moving success rate of the last iteration (fraction).
+    pub moving_success: Option<f64>,
+    /// Mean return of the last iteration in which episodes ended.
+    pub last_return: Option<f64>,
+    /// Mean speed of the last iterations (env steps/s of wall time).
+    pub steps_per_second: Option<f64>,
+    /// Wall time until the current task's budget is spent at that speed.
+    pub to_budget: Option<Duration>,
+    /// The pid of the process that trains the run now, if one does.
+    pub holder: Option<String>,
+    /// Age of `checkpoint.bin` (none: no checkpoint yet).
+    pub checkpoint_age: Option<Duration>,
+}
+
+impl RunHealth {
+    /// Reads the run in `dir`.
+    pub fn of(dir: &Path) -> Result<Self, ResultsError> {
+        let results = RunResults::load(dir)?;
+        let last = results.curve.last();
+        let recent = &results.curve[results.curve.len().saturating_sub(SPEED_WINDOW)..];
+        let steps_per_second = (!recent.is_empty())
+            .then(|| recent.iter().map(|p| p.steps_per_second).sum::<f64>() / recent.len() as f64)
+            .filter(|s| s.is_finite() && *s > 0.0);
+        let to_budget = match (results.status(), steps_per_second) {
+            (RunStatus::InProgress { task_timesteps, .. }, Some(speed)) => {
+                let left = results
+                    .config
+                    .lifelong
+                    .task_budget
+                    .saturating_sub(task_timesteps);
+                Some(Duration::from_secs_f64(left as f64 / speed))
+            }
+            _ => None,
+        };
+        let checkpoint_age = std::fs::metadata(Run::checkpoint_path(dir))
+            .and_then(|m| m.modified())
+            .ok()
+            .map(|t| SystemTime::now().duration_since(t).unwrap_or_default());
+        Ok(Self {
+            moving_success: last.map(|p| p.moving_success_rate),
+            last_return: results
+                .curve
+                .iter()
+                .rev()
+                .map(|p| p.mean_return)
+                .find(|r| r.is_finite()),
+            steps_per_second,
+            to_budget,
+            holder: FileLock::holder(&Run::lock_path(dir)),
+            checkpoint_age,
+            results,
+        })
+    }
+}
+
+/// A duration as a person reads it: `45 s`, `12 min`, `3.2 h`, `2.1 d`.
+pub fn human(d: Duration) -> String {
+    let s = d.as_secs_f64();
+    if s < 90.0 {
+        format!("{s:.0} s")
+    } else if s < 90.0 * 60.0 {
+        format!("{:.0} min", s / 60.0)
+    } else if s < 36.0 * 3600.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else {
+        format!("{:.1} d", s / 86_400.0)
+    }
+}
+
+impl std::fmt::Display for RunHealth {
+    /// One block per run: the directory and experiment, then where it is and how it goes.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.results;
+        let dash = || "–".to_string();
+        let tasks = r.task_ids.len();
+        writeln!(
+            f,
+            "{}  ({} seed {})",
+            r.dir.display(),
+            r.config.name,
+            r.config.seed
+        )?;
+        let solved = r.tasks.iter().filter(|t| t.solved).count();
+        match r.status() {
+            RunStatus::Finished => writeln!(
+                f,
+                "  finished: {solved} of {tasks} task(s) solved, {} steps in all",
+                r.total_timesteps()
+            )?,
+            RunStatus::InProgress {
+                task,
+                task_timesteps,
+            } => writeln!(
+                f,
+                "  task {}/{tasks} ({}): {task_timesteps} of {} steps; {} steps in all; {solved} solved before it",
+                task + 1,
+                r.task_ids[task],
+                r.config.lifelong.task_budget,
+                r.total_timesteps()
+            )?,
+        }
+        writeln!(
+            f,
+            "  moving success {} (threshold {}) | last return {} | {} steps/s | task budget spent in {}",
+            self.moving_success.map_or_else(dash, |m| format!("{m:.2}")),
+            r.config.lifelong.success_threshold,
+            self.last_return.map_or_else(dash, |x| format!("{x:.1}")),
+            self.steps_per_second.map_or_else(dash, |x| format!("{x:.0}")),
+            self.to_budget.map_or_else(dash, human),
+        )?;
+        write!(
+            f,
+            "  {} | checkpoint {}",
+            match &self.holder {
+                Some(pid) => format!("training now (pid {pid})"),
+                None => "not running".to_string(),
+            },
+            self.checkpoint_age
+                .map_or_else(|| "none yet".to_string(), |a| format!("{} old", human(a))),
+        )
+    }
+}
