@@ -164,6 +164,48 @@ fn train_writes_a_run_directory_and_resumes_it() {
         .lines()
         .count();
     assert_eq!(rows, 1 + 4, "header and 4 iterations of 4096 steps");
+    // Its health at a glance, a consistent copy, and the copy continues like the original.
+    let status = stdout(&mphrl(&["status", d]));
+    for part in [
+        "task 1/1",
+        "16384 steps in all",
+        "not running",
+        "checkpoint",
+    ] {
+        assert!(status.contains(part), "{part} missing from {status}");
+    }
+    let kept = scratch("kept");
+    let printed = stdout(&mphrl(&["snapshot", d, "--into", kept.to_str().unwrap()]));
+    let copy = kept.join("point-l-maze-mphrl").join("seed-0");
+    assert!(printed.contains("iteration 4"), "{printed}");
+    let copy_str = copy.to_str().unwrap();
+    for out in [copy_str, d] {
+        let resume = [
+            "train",
+            "point-l-maze-mphrl",
+            "--out",
+            out,
+            "--max-steps",
+            "20480",
+            "--quiet",
+            "--resume",
+        ];
+        stdout(&mphrl(&resume));
+    }
+    let metrics = |dir: &PathBuf| -> Vec<String> {
+        let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+        text.lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect()
+    };
+    assert_eq!(metrics(&copy), metrics(&dir));
+    assert_eq!(metrics(&dir).len(), 1 + 5);
+    let err = stderr(&mphrl(&[
+        "status",
+        kept.join("nothing-here").to_str().unwrap(),
+    ]));
+    assert!(err.contains("nothing-here"), "{err}");
+    let _ = std::fs::remove_dir_all(&kept);
     // The resolved configuration reruns as a file; an unknown key is named.
     let cfg = std::fs::read_to_string(dir.join("config.toml")).unwrap();
     let bad = scratch("bad-config.toml");
