@@ -620,6 +620,64 @@ fn learned_primitives_each_predict_their_own_corridors_best() {
     }
 }
 
+/// Hand-designed primitives whose regions are drawn at random per sample: right by chance.
+struct Shuffled(HandDesigned, u64);
+
+impl ModelPrimitives for Shuffled {
+    fn len(&self) -> usize {
+        self.0.k
+    }
+    fn log_likelihoods(
+        &self,
+        t: &Transitions<'_>,
+        next_std: &[f32],
+        rng: &mut ChaCha8Rng,
+        out: &mut DMatrix<f32>,
+    ) {
+        let mut draw = ChaCha8Rng::seed_from_u64(self.1);
+        let n = t.labels.ncols();
+        let mut labels = DMatrix::zeros(self.0.k, n);
+        for i in 0..n {
+            labels[(draw.random_range(0..self.0.k), i)] = 1.0;
+        }
+        let shuffled = Transitions {
+            labels: &labels,
+            ..*t
+        };
+        self.0.log_likelihoods(&shuffled, next_std, rng, out);
+    }
+}
+
+#[test]
+fn the_held_out_primitive_score_is_perfect_for_exact_primitives_and_chance_for_shuffled_ones() {
+    use mphrl::experiment::primitives::corridor_experience;
+    let build = |m| Box::new(mphrl::env::PointMaze::new(m, PointMazeConfig::default())) as _;
+    let (x, next_std) = corridor_experience(&build, 600, 3).unwrap();
+    assert_eq!(x.obs.len(), 4 * 600 * 10);
+    let exact = HandDesigned {
+        k: 4,
+        sigma_inside: 0.0,
+        sigma_outside: 0.5,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let score = x.score(&exact, &next_std, &mut rng);
+    assert_eq!(score.accuracy, 1.0, "{score:?}");
+    // Each other primitive's expected deficit is ½σ²·10 = 1.25 nats on 10 values; the best
+    // of the three others does better than that by chance.
+    assert!((0.5..1.25).contains(&score.margin), "{score:?}");
+    // Every direction's corridors hold states of their own label.
+    assert!(
+        score
+            .per_label
+            .iter()
+            .all(|&(n, acc, _)| n > 100 && acc == 1.0),
+        "{score:?}"
+    );
+    let chance = x.score(&Shuffled(exact, 5), &next_std, &mut rng);
+    assert!((0.18..0.32).contains(&chance.accuracy), "{chance:?}");
+    assert!(chance.margin < 0.0, "{chance:?}");
+}
+
 #[test]
 fn relearned_tasks_start_from_the_subpolicies_saved_after_task_n() {
     // With a zero learning rate the subpolicies change only where the schedule replaces

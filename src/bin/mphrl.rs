@@ -111,11 +111,18 @@ enum Command {
         #[arg(long, default_value = "point")]
         world: String,
         /// Output file (JSON).
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "eval")]
+        out: Option<PathBuf>,
+        /// Score this primitives file instead of learning (the held-out measure that is
+        /// also printed after learning).
+        #[arg(long, conflicts_with = "out")]
+        eval: Option<PathBuf>,
         /// Environment steps per primitive.
         #[arg(long, default_value_t = 1_000_000)]
         steps: u64,
+        /// Held-out random-action transitions per direction for the score.
+        #[arg(long, default_value_t = 6000)]
+        eval_steps: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
@@ -401,9 +408,18 @@ fn run(cli: Cli) -> Result<()> {
         Command::LearnPrimitives {
             world,
             out,
+            eval,
             steps,
+            eval_steps,
             seed,
-        } => learn_primitives(&world, &out, steps, seed),
+        } => learn_primitives(
+            &world,
+            out.as_deref(),
+            eval.as_deref(),
+            steps,
+            eval_steps,
+            seed,
+        ),
         Command::Render {
             checkpoint,
             maze,
@@ -485,11 +501,21 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 /// `mphrl learn-primitives`.
-fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()> {
+fn learn_primitives(
+    world: &str,
+    out: Option<&Path>,
+    eval: Option<&Path>,
+    steps: u64,
+    eval_steps: usize,
+    seed: u64,
+) -> Result<()> {
     use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
-    use mphrl::experiment::primitives::learn_corridor_primitives;
-    use mphrl::mphrl::model_primitive::LearnPrimitivesConfig;
+    use mphrl::experiment::primitives::{
+        corridor_experience, learn_corridor_primitives, DIRECTIONS,
+    };
+    use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned};
     use mphrl::mphrl::PpoConfig;
+    use rand::SeedableRng;
     let mut config = LearnPrimitivesConfig {
         steps,
         ..LearnPrimitivesConfig::default()
@@ -506,23 +532,50 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
         "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
         other => bail!("--world {other}: expected `point` or `ant`"),
     };
-    let mut last = String::new();
-    let learned = learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
-        tracing::info!(
-            "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
-            dir.to_uppercase(),
-            stats.success_rate
-        );
-        if steps >= config.steps && last != dir {
-            say!(
-                "primitive {}: mean squared prediction error {loss:.4}",
-                dir.to_uppercase()
-            );
-            last = dir.to_string();
+    let learned = match (eval, out) {
+        (Some(file), _) => {
+            let probe = build(Maze::from_file("mazes/corridors/e-1.toml")?);
+            Learned::load(file, probe.observation_dim(), probe.action_dim())?
         }
-    })?;
-    learned.save(out)?;
-    say!("wrote {}", out.display());
+        (None, Some(out)) => {
+            let mut last = String::new();
+            let learned =
+                learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
+                    tracing::info!(
+                        "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
+                        dir.to_uppercase(),
+                        stats.success_rate
+                    );
+                    if steps >= config.steps && last != dir {
+                        say!(
+                            "primitive {}: mean squared prediction error {loss:.4}",
+                            dir.to_uppercase()
+                        );
+                        last = dir.to_string();
+                    }
+                })?;
+            learned.save(out)?;
+            say!("wrote {}", out.display());
+            learned
+        }
+        (None, None) => bail!("give --out FILE (learn) or --eval FILE (score a file)"),
+    };
+    // Held out: random actions, episodes seeded apart from the learning's streams.
+    let (experience, next_std) = corridor_experience(&*build, eval_steps, seed ^ 0x4E1D)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let score = experience.score(&learned, &next_std, &mut rng);
+    say!(
+        "held-out score ({eval_steps} random-action steps per direction): the right primitive is the most likely on {:.1} % of states, margin {:.2} nats",
+        100.0 * score.accuracy,
+        score.margin
+    );
+    for (dir, (n, acc, margin)) in DIRECTIONS.iter().zip(&score.per_label) {
+        say!(
+            "  {}: {n} states, {:.1} %, margin {margin:.2} nats",
+            dir.to_uppercase(),
+            100.0 * acc
+        );
+    }
     Ok(())
 }
 

@@ -345,13 +345,7 @@ impl Agent {
             gating: None,
             gating_opt: None,
             normalizer: RunningNormalizer::new(obs_dim, config.normalizer)?,
-            next_state_stats: RunningNormalizer::new(
-                obs_dim,
-                NormalizerConfig {
-                    std_floor: 1e-3,
-                    clip: f32::MAX,
-                },
-            )?,
+            next_state_stats: super::model_primitive::next_state_stats(obs_dim)?,
             learned_primitives,
             rngs,
             config,

@@ -21,7 +21,19 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::policy::resize;
-use crate::nn::{Init, Mlp, MlpCache, NnError};
+use crate::nn::{Init, Mlp, MlpCache, NnError, NormalizerConfig, RunningNormalizer};
+
+/// The running statistics of next states whose per-dimension std scales every primitive's
+/// likelihood (the paper's Σ, estimated from the experience): unclipped, floored at 1e-3.
+pub fn next_state_stats(obs_dim: usize) -> Result<RunningNormalizer, NnError> {
+    RunningNormalizer::new(
+        obs_dim,
+        NormalizerConfig {
+            std_floor: 1e-3,
+            clip: f32::MAX,
+        },
+    )
+}
 
 /// A batch of transitions to score, samples as columns.
 pub struct Transitions<'a> {
