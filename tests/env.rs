@@ -80,6 +80,53 @@ fn point_mass_stays_in_the_maze_and_reward_terms_add_up() {
 }
 
 #[test]
+fn the_point_maze_observation_is_its_module_doc_table() {
+    let doc = include_str!("../src/env/point_maze.rs");
+    for observe_position in [true, false] {
+        let config = PointMazeConfig {
+            observe_position,
+            ..PointMazeConfig::default()
+        };
+        let mut env = PointMaze::new(l_maze(), config);
+        let names: Vec<(&str, usize, usize)> = env
+            .observation_layout()
+            .iter()
+            .map(|r| (r.name, r.start, r.len))
+            .collect();
+        let mut expected = vec![("lidar", 0, 4), ("goal_direction", 4, 2)];
+        if observe_position {
+            expected.push(("position", 6, 2));
+        }
+        let velocity_start = if observe_position { 8 } else { 6 };
+        expected.push(("velocity", velocity_start, 2));
+        assert_eq!(names, expected);
+        assert_eq!(env.observation_dim(), if observe_position { 10 } else { 8 });
+        // The values are what the table says: position from the start, velocity last.
+        let mut obs = vec![0.0; env.observation_dim()];
+        env.reset(0, &mut obs);
+        for _ in 0..30 {
+            env.step(&[1.0, 0.3], &mut obs);
+        }
+        let d = env.observation_dim();
+        let v = &obs[d - 2..];
+        assert!(v[0] > 0.5 && v[1] > 0.0, "velocity {v:?}");
+        if observe_position {
+            let p = env.position();
+            let s = env.maze().start();
+            assert!((obs[6] - (p[0] - s[0])).abs() < 1e-6 && (obs[7] - (p[1] - s[1])).abs() < 1e-6);
+        }
+    }
+    for row in [
+        "| 0..R | lidar",
+        "| R, R+1 | unit vector from the mass to the goal",
+        "| R+2, R+3 | position x, y relative to the start (only with `observe_position`)",
+        "| R+4, R+5 (R+2, R+3 without position) | velocity x, y",
+    ] {
+        assert!(doc.contains(row), "the module doc lost the row {row}");
+    }
+}
+
+#[test]
 fn point_mass_driven_along_the_corridors_reaches_the_goal() {
     let maze = l_maze();
     let mut env = PointMaze::new(maze.clone(), PointMazeConfig::default());

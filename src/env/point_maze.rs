@@ -12,8 +12,8 @@
 //! |---|---|---|
 //! | 0..R | lidar distances to the walls, ray k at angle 2πk/R from +x (R = `lidar.rays`, 4 by default: E, N, W, S) | m |
 //! | R, R+1 | unit vector from the mass to the goal (world x, y) | – |
-//! | R+2, R+3 | position x, y relative to the start | m |
-//! | R+4, R+5 | velocity x, y | m/s |
+//! | R+2, R+3 | position x, y relative to the start (only with `observe_position`) | m |
+//! | R+4, R+5 (R+2, R+3 without position) | velocity x, y | m/s |
 //!
 //! | action index | meaning | unit |
 //! |---|---|---|
@@ -60,6 +60,11 @@ pub struct PointMazeConfig {
     pub reset_noise: f32,
     /// Lidar layout.
     pub lidar: LidarConfig,
+    /// Observe the position relative to the start. The authors' ant observes no absolute
+    /// position (lidar, goal direction and its own state), and with it the point mass's
+    /// policy and gating controller can tell the corridors apart by where they are instead
+    /// of by what the model primitives say.
+    pub observe_position: bool,
 }
 
 impl Default for PointMazeConfig {
@@ -76,6 +81,7 @@ impl Default for PointMazeConfig {
             control_weight: 0.5,
             reset_noise: 0.1,
             lidar: LidarConfig::default(),
+            observe_position: true,
         }
     }
 }
@@ -104,12 +110,12 @@ impl PointMaze {
         world.add_walls(maze.walls(), 1.0);
         world.refresh_collisions();
         let lidar = Lidar::new(&config.lidar);
-        let layout = layout(&[
-            ("lidar", lidar.len()),
-            ("goal_direction", 2),
-            ("position", 2),
-            ("velocity", 2),
-        ]);
+        let mut parts = vec![("lidar", lidar.len()), ("goal_direction", 2)];
+        if config.observe_position {
+            parts.push(("position", 2));
+        }
+        parts.push(("velocity", 2));
+        let layout = layout(&parts);
         let start = maze.start();
         let distance = maze.path_distance(start);
         Self {
@@ -140,14 +146,18 @@ impl PointMaze {
         self.lidar.scan(&self.world, self.pos, 0.0, &mut obs[..r]);
         let [gx, gy] = goal_direction(&self.maze, self.pos);
         let s = self.maze.start();
-        obs[r..r + 6].copy_from_slice(&[
-            gx,
-            gy,
-            self.pos[0] - s[0],
-            self.pos[1] - s[1],
-            self.vel[0],
-            self.vel[1],
-        ]);
+        obs[r..r + 2].copy_from_slice(&[gx, gy]);
+        let rest = &mut obs[r + 2..];
+        if self.config.observe_position {
+            rest.copy_from_slice(&[
+                self.pos[0] - s[0],
+                self.pos[1] - s[1],
+                self.vel[0],
+                self.vel[1],
+            ]);
+        } else {
+            rest.copy_from_slice(&self.vel);
+        }
     }
 
     /// Moves along one axis by `delta`, stopping at the first wall the disc would enter.
@@ -183,7 +193,7 @@ fn overlaps(w: &WallBox, p: [f32; 2], r: f32) -> bool {
 
 impl Env for PointMaze {
     fn observation_dim(&self) -> usize {
-        self.lidar.len() + 6
+        self.lidar.len() + if self.config.observe_position { 6 } else { 4 }
     }
     fn action_dim(&self) -> usize {
         2
