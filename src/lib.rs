@@ -21,6 +21,7 @@
 //! ```
 
 pub mod bench;
+pub mod check;
 pub mod env;
 pub mod experiment;
 pub mod expert;

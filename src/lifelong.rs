@@ -69,6 +69,25 @@ impl Default for LifelongConfig {
     }
 }
 
+impl LifelongConfig {
+    /// Checks every field's range for a run of `num_tasks` tasks (the key and range are in
+    /// the error).
+    pub fn validate(&self, num_tasks: usize) -> Result<(), crate::check::InvalidValue> {
+        use crate::check::{in_range, InvalidValue};
+        in_range("task_budget", self.task_budget, 1, 1_000_000_000_000)?;
+        in_range("success_threshold", self.success_threshold, 0.0, 1.0)?;
+        in_range("success_window", self.success_window, 1, 1_000_000)?;
+        match self.relearn_from {
+            Some(n) if n == 0 || n >= num_tasks => Err(InvalidValue::new(
+                "relearn_from",
+                format!("a task number in 1..{num_tasks} (tasks after it are relearned)"),
+                n,
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// How a task ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TaskRecord {
@@ -185,7 +204,9 @@ fn file_error(path: &Path, message: impl std::fmt::Display) -> RunError {
     }
 }
 
-const MAGIC: &[u8; 8] = b"MPHRLCK1";
+const MAGIC: &[u8; 8] = b"MPHRLCK2";
+/// The header of checkpoints written before they carried a checksum (still read).
+const MAGIC_UNCHECKED: &[u8; 8] = b"MPHRLCK1";
 
 /// What `checkpoint.bin` holds (postcard after an 8-byte magic). The configuration is
 /// kept as its TOML text: its tagged enums need a self-describing format.
@@ -451,8 +472,8 @@ impl Run {
                 .map(|e| e.save_state())
                 .unwrap_or_default(),
         };
-        let mut bytes = MAGIC.to_vec();
-        bytes.extend(postcard::to_stdvec(&ck).expect("a checkpoint serializes"));
+        let payload = postcard::to_stdvec(&ck).expect("a checkpoint serializes");
+        let bytes = crate::io::frame(MAGIC, &payload);
         let path = Self::checkpoint_path(&self.dir);
         write_atomic(&path, &bytes).map_err(|e| file_error(&path, e))
     }
@@ -544,10 +565,12 @@ pub const METRICS_HEADER: [&str; 18] = [
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {
     let bytes = std::fs::read(path).map_err(|e| file_error(path, e))?;
-    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(file_error(path, "not an mphrl checkpoint (bad header)"));
-    }
-    postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+    let payload = match bytes.strip_prefix(MAGIC_UNCHECKED) {
+        Some(payload) => payload,
+        None => crate::io::unframe(MAGIC, &bytes)
+            .map_err(|e| file_error(path, format!("not a valid mphrl checkpoint ({e})")))?,
+    };
+    postcard::from_bytes(payload).map_err(|e| {
         file_error(
             path,
             format!("corrupt or from another version of mphrl ({e})"),

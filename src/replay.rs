@@ -7,6 +7,59 @@ use crate::env::pick_place::{check_action, PickPlaceError};
 use crate::env::{AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask};
 use crate::maze::Maze;
 
+/// An action file that cannot be replayed; the message names the file and the line.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {message}")]
+pub struct ActionFileError {
+    /// The file.
+    pub file: String,
+    /// What is wrong, with the line.
+    pub message: String,
+}
+
+/// Reads an action CSV: one or more rows of `width` finite numbers (in the `order` named
+/// in errors); a first row that is not numeric is a header.
+pub fn read_actions(
+    path: &std::path::Path,
+    width: usize,
+    order: &str,
+) -> Result<Vec<Vec<f32>>, ActionFileError> {
+    let bad = |message: String| ActionFileError {
+        file: path.display().to_string(),
+        message,
+    };
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| bad(format!("cannot read the action file ({e})")))?;
+    let mut rows = Vec::new();
+    for (i, rec) in r.records().enumerate() {
+        let line = i + 1;
+        let rec = rec.map_err(|e| bad(format!("line {line}: {e}")))?;
+        let parsed: Result<Vec<f32>, _> = rec.iter().map(str::parse::<f32>).collect();
+        match parsed {
+            Err(_) if i == 0 => continue, // header
+            Err(e) => return Err(bad(format!("line {line}: not a number ({e})"))),
+            Ok(v) if v.len() != width => {
+                return Err(bad(format!(
+                    "line {line}: expected {width} actions ({order}), found {}",
+                    v.len()
+                )))
+            }
+            Ok(v) if v.iter().any(|x| !x.is_finite()) => {
+                return Err(bad(format!("line {line}: actions must be finite")))
+            }
+            Ok(v) => rows.push(v),
+        }
+    }
+    if rows.is_empty() {
+        return Err(bad(format!("no rows of {width} actions ({order})")));
+    }
+    Ok(rows)
+}
+
 /// A CSV document: `header`, then one record per row of fields.
 pub fn csv_bytes(
     header: &[&str],

@@ -75,13 +75,63 @@ fn robot_show_prints_the_ant_and_rejects_a_missing_file() {
     assert!(stderr(&out).contains("missing.urdf"));
 }
 
+/// The actions of the replay test: all four hips on one sine, ankles at rest.
+fn replay_action(t: usize) -> [f32; 8] {
+    let a = (t as f32 * 0.3).sin();
+    [a, 0.0, a, 0.0, a, 0.0, a, 0.0]
+}
+
+/// Torso position, quaternion (w, x, y, z), the 8 hinge angles and the reward after each
+/// of `steps` steps of [`replay_action`], by stepping the ant directly: in `maze` (an
+/// `AntMaze` without reset noise) or on the empty floor (`none`), as text.
+fn ant_states(maze: &str, steps: usize) -> Vec<Vec<String>> {
+    use mphrl::env::{ant::AntBody, AntMaze, AntMazeConfig, Env};
+    let config = AntMazeConfig {
+        reset_noise: 0.0,
+        ..AntMazeConfig::default()
+    };
+    let fields = |ant: &AntBody, reward: f32| {
+        let s = ant.state();
+        let r = s.rotation;
+        let mut f: Vec<String> = [s.position.x, s.position.y, s.position.z, r.w, r.x, r.y, r.z]
+            .iter()
+            .chain(&s.q)
+            .map(|x| x.to_string())
+            .collect();
+        f.push(reward.to_string());
+        f
+    };
+    if maze == "none" {
+        let mut ant = AntBody::new(&config.sim, &[], [0.0, 0.0]);
+        ant.reset(0, 0.0);
+        (0..steps)
+            .map(|t| {
+                ant.step(&replay_action(t));
+                fields(&ant, 0.0)
+            })
+            .collect()
+    } else {
+        let maze =
+            mphrl::maze::Maze::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(maze));
+        let mut env = AntMaze::new(maze.unwrap(), config);
+        let mut obs = vec![0.0; env.observation_dim()];
+        env.reset(0, &mut obs);
+        (0..steps)
+            .map(|t| {
+                let step = env.step(&replay_action(t), &mut obs);
+                fields(env.ant(), step.reward)
+            })
+            .collect()
+    }
+}
+
 #[test]
 fn replay_writes_one_state_row_per_action_row() {
     let actions = scratch("actions.csv");
     let mut text = String::from("hip_4,ankle_4,hip_1,ankle_1,hip_2,ankle_2,hip_3,ankle_3\n");
     for t in 0..30 {
-        let a = (t as f32 * 0.3).sin();
-        text += &format!("{a},0,{a},0,{a},0,{a},0\n");
+        let row: Vec<String> = replay_action(t).iter().map(|a| a.to_string()).collect();
+        text += &(row.join(",") + "\n");
     }
     std::fs::write(&actions, text).unwrap();
     let states = scratch("states.csv");
@@ -100,7 +150,14 @@ fn replay_writes_one_state_row_per_action_row() {
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 31, "header + 30 rows");
         assert!(lines[0].starts_with("time,x,y,z,qw,qx,qy,qz,hip_1"));
-        assert_eq!(lines[1].split(',').count(), 18);
+        // Each row is the state of the ant stepped here with the same actions from the
+        // noise-free start (in the maze: its reward too), to the last digit.
+        let expected = ant_states(maze, 30);
+        for (t, (line, want)) in lines[1..].iter().zip(&expected).enumerate() {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), 18);
+            assert_eq!(&fields[1..17], &want[..], "row {}", t + 1);
+        }
     }
     std::fs::write(&actions, "1,2,3\n").unwrap();
     let out = mphrl(&[
@@ -322,7 +379,9 @@ fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
         assert!(stderr(&out).contains(message));
     }
     let out = mphrl(&["sweep", "no-such-preset", "--seeds", "0..2", "--list"]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-preset"));
+    assert!(stderr(&out).contains("no-such-preset"));
+    let out = mphrl(&["train", "no-such-preset"]);
+    assert!(stderr(&out).contains("no-such-preset: neither a preset"));
 }
 
 #[test]
@@ -599,4 +658,56 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
+    let out_file = scratch("primitives.json");
+    let _ = std::fs::remove_file(&out_file);
+    let out = mphrl(&[
+        "learn-primitives",
+        "--world",
+        "point",
+        "--steps",
+        "4096",
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    let text = stdout(&out);
+    for dir in ["E", "N", "W", "S"] {
+        assert!(
+            text.contains(&format!("primitive {dir}: mean squared prediction error")),
+            "{text}"
+        );
+    }
+    // The point maze: 10 observations, 2 actions.
+    let learned = mphrl::mphrl::Learned::load(&out_file, 10, 2).unwrap();
+    assert_eq!(learned.nets.len(), 4);
+    let zero = scratch("no-primitives.json");
+    let out = mphrl(&[
+        "learn-primitives",
+        "--steps",
+        "0",
+        "--out",
+        zero.to_str().unwrap(),
+    ]);
+    assert!(stderr(&out).contains("steps: expected a value in [1, "));
+    assert!(!zero.exists());
+}
+
+#[test]
+fn bench_measures_every_figure_in_a_short_window() {
+    let out = mphrl(&["bench", "--seconds", "0.02"]);
+    let text = stdout(&out);
+    // Every measured line ends in a positive finite rate and its unit.
+    let rates: Vec<f64> = text
+        .lines()
+        .filter_map(|l| {
+            let words: Vec<&str> = l.split_whitespace().collect();
+            let i = words.iter().position(|w| w.ends_with("/s"))?;
+            words[..i].iter().rev().find_map(|w| w.parse().ok())
+        })
+        .collect();
+    assert!(rates.len() >= 4, "{text}");
+    assert!(rates.iter().all(|r| r.is_finite() && *r > 0.0), "{text}");
 }

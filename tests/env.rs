@@ -158,17 +158,34 @@ fn ant_maze_observation_layout_and_labels() {
 }
 
 #[test]
-fn ant_maze_reset_is_a_function_of_the_seed() {
-    let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
-    let mut a = vec![0.0; env.observation_dim()];
-    let mut b = a.clone();
-    env.reset(42, &mut a);
-    env.step(&[0.3; 8], &mut a);
-    env.reset(42, &mut b);
-    env.step(&[0.3; 8], &mut b);
-    assert_eq!(a, b);
-    env.reset(43, &mut b);
-    assert_ne!(a, b);
+fn resets_are_a_function_of_the_seed() {
+    fn check<E: Env>(mut env: E, mut fresh: E) {
+        let reset = |env: &mut E, seed: u64| {
+            let mut obs = vec![0.0; env.observation_dim()];
+            env.reset(seed, &mut obs);
+            obs
+        };
+        let first = reset(&mut env, 42);
+        // Whatever happened since, the same seed gives the same initial state, in this
+        // environment and in a fresh one; another seed gives another.
+        let mut obs = first.clone();
+        for _ in 0..5 {
+            env.step(&vec![0.3; env.action_dim()], &mut obs);
+        }
+        assert_eq!(reset(&mut env, 42), first);
+        assert_eq!(reset(&mut fresh, 42), first);
+        let other = reset(&mut env, 43);
+        assert_ne!(other, first, "the reset noise ignores the seed");
+        assert_eq!(reset(&mut fresh, 43), other);
+    }
+    check(
+        AntMaze::new(l_maze(), AntMazeConfig::default()),
+        AntMaze::new(l_maze(), AntMazeConfig::default()),
+    );
+    check(
+        PointMaze::new(l_maze(), PointMazeConfig::default()),
+        PointMaze::new(l_maze(), PointMazeConfig::default()),
+    );
 }
 
 #[test]
@@ -187,4 +204,51 @@ fn saved_environment_states_continue_bit_identically() {
     }
     check(PointMaze::new(l_maze(), PointMazeConfig::default()));
     check(AntMaze::new(l_maze(), AntMazeConfig::default()));
+}
+
+#[test]
+fn a_fall_or_a_flip_ends_the_episode_with_the_penalty_and_the_contact_cost_is_clipped() {
+    use rapier3d::prelude::{Rotation, Vector};
+    let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
+    let mut obs = vec![0.0; env.observation_dim()];
+    let penalty = -env.config().termination_penalty;
+    assert_eq!(penalty, -200.0);
+    let zero = [0.0; 8];
+
+    // Upright at the start: no penalty.
+    env.reset(0, &mut obs);
+    let step = env.step(&zero, &mut obs);
+    assert!(!step.terminated && step.info.reward_terms[3] == 0.0);
+
+    // Upside down at the start height: a flip.
+    env.reset(0, &mut obs);
+    let mut s = env.ant().state();
+    s.rotation = Rotation::from_axis_angle(Vector::X, std::f32::consts::PI);
+    env.ant_mut().set_state(&s);
+    let step = env.step(&zero, &mut obs);
+    assert!(step.terminated && !step.truncated && !step.info.success);
+    assert_eq!(step.info.reward_terms[3], penalty);
+
+    // The torso below the healthy height, its legs pressed into the floor: a fall, with
+    // contact forces far above 1 whose cost counts each entry clipped to [-1, 1].
+    env.reset(0, &mut obs);
+    let mut s = env.ant().state();
+    s.position.z = 0.15;
+    env.ant_mut().set_state(&s);
+    let step = env.step(&zero, &mut obs);
+    assert!(step.terminated && !step.info.success);
+    assert_eq!(step.info.reward_terms[3], penalty);
+    let forces = env.ant().contact_forces();
+    let largest = forces.iter().flatten().fold(0.0f32, |m, x| m.max(x.abs()));
+    assert!(largest > 10.0, "largest contact wrench entry {largest}");
+    let clipped: f32 = forces
+        .iter()
+        .flatten()
+        .map(|x| x.clamp(-1.0, 1.0).powi(2))
+        .sum();
+    let weight = env.config().contact_weight;
+    assert!((step.info.reward_terms[2] + weight * clipped).abs() < 1e-7);
+    assert!(step.info.reward_terms[2] >= -weight * (9 * 6) as f32);
+    let sum: f32 = step.info.reward_terms.iter().sum();
+    assert!((sum - step.reward).abs() < 1e-4);
 }

@@ -424,6 +424,87 @@ fn configuration_files_reject_unknown_keys_and_name_the_file() {
     );
 }
 
+/// `edit` applied to the preset `name`, written as TOML and read back as `bad.toml`: the
+/// error message (none if the file is accepted).
+fn edited_preset_error(name: &str, edit: impl FnOnce(&mut TrainConfig)) -> Option<String> {
+    let mut config = mphrl::experiment::presets::preset(name).unwrap();
+    edit(&mut config);
+    TrainConfig::from_toml_str(&config.to_toml(), "bad.toml")
+        .err()
+        .map(|e| e.to_string())
+}
+
+#[test]
+fn out_of_range_values_and_misfit_label_schemes_are_errors_naming_file_key_and_range() {
+    use mphrl::mphrl::PrimitivesConfig;
+    let point = "point-l-maze-mphrl";
+    let ant = "ant-l-maze-mphrl";
+    let arm = "8-pick-place-mphrl";
+    let set_ant = |c: &mut TrainConfig, f: &dyn Fn(&mut mphrl::env::AntMazeConfig)| {
+        let EnvConfig::AntMaze { config, .. } = &mut c.env else {
+            panic!("an ant preset")
+        };
+        f(config)
+    };
+    type Edit = Box<dyn Fn(&mut TrainConfig)>;
+    let cases: Vec<(&str, Edit, &str, &str)> = vec![
+        (ant, Box::new(move |c| set_ant(c, &|a| a.sim.dt = 0.0)), "env.config.sim.dt", "(0, 0.1]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.sim.dt = f32::NAN)), "env.config.sim.dt", "found NaN"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.sim.substeps = 0)), "env.config.sim.substeps", "[1, 100]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.sim.solver_iterations = 100_000)), "env.config.sim.solver_iterations", "[1, 100]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.horizon = 0)), "env.config.horizon", "[1, 1000000]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.healthy_z = [0.5, 0.2])), "env.config.healthy_z[1]", "above healthy_z[0]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.contact_weight = -1.0)), "env.config.contact_weight", "[0, 1000000]"),
+        (ant, Box::new(move |c| set_ant(c, &|a| a.lidar.rays = 0)), "env.config.lidar.rays", "[1, 360]"),
+        (point, Box::new(|c| {
+            let EnvConfig::PointMaze { config, .. } = &mut c.env else { panic!() };
+            config.mass = f32::INFINITY;
+        }), "env.config.mass", "(0, 10000]"),
+        (point, Box::new(|c| c.agent.ppo.lr = -3e-4), "agent.ppo.lr", "[0, 1]"),
+        (point, Box::new(|c| c.agent.ppo.actors = 0), "agent.ppo.actors", "[1, 1024]"),
+        (point, Box::new(|c| c.agent.ppo.gamma = 1.5), "agent.ppo.gamma", "[0, 1]"),
+        (point, Box::new(|c| c.agent.gating.hidden = vec![64, 0]), "agent.gating.hidden[1]", "[1, 4096]"),
+        (point, Box::new(|c| c.agent.primitives = PrimitivesConfig::HandDesigned {
+            sigma_inside: -0.1,
+            sigma_outside: 0.5,
+        }), "agent.primitives.sigma_inside", "[0, 100]"),
+        (point, Box::new(|c| c.agent.normalizer.std_floor = 0.0), "agent.normalizer.std_floor", "> 0"),
+        (point, Box::new(|c| c.lifelong.task_budget = 0), "lifelong.task_budget", "[1, "),
+        (point, Box::new(|c| c.threads = Some(0)), "threads", "[1, 1024]"),
+        (point, Box::new(|c| c.agent.labels = LabelScheme::BoxStage), "agent.labels",
+            "a label scheme of the point-maze environment (corridor, horizontal-vertical, velocity, extra, corner-confusion), found box-stage"),
+        (arm, Box::new(|c| c.agent.labels = LabelScheme::Corridor), "agent.labels",
+            "a label scheme of the pick-place environment (box-stage, box, stage), found corridor"),
+        (arm, Box::new(|c| {
+            let EnvConfig::PickPlace { config, .. } = &mut c.env else { panic!() };
+            config.sim.contact_frequency = 0.0;
+        }), "env.config.sim.contact_frequency", "(0, 10000]"),
+        (arm, Box::new(|c| c.agent.primitives = PrimitivesConfig::Learned {
+            file: None,
+            learn: Default::default(),
+        }), "agent.primitives.file", "corridor mazes only"),
+    ];
+    for (preset, edit, key, range) in cases {
+        let err = edited_preset_error(preset, edit)
+            .unwrap_or_else(|| panic!("{preset} with a bad {key} was accepted"));
+        assert!(
+            err.starts_with(&format!("bad.toml: {key}: expected ")) && err.contains(range),
+            "{key}: {err}"
+        );
+    }
+    // A pick-and-place file that leaves `labels` to its (maze) default is refused.
+    let text = "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [\"task-0\"]\n";
+    let err = TrainConfig::from_toml_str(text, "pp.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("pp.toml: agent.labels: expected a label scheme of the pick-place"),
+        "{err}"
+    );
+    let ok = format!("{text}[agent]\nlabels = \"box-stage\"\n");
+    TrainConfig::from_toml_str(&ok, "pp.toml").unwrap();
+}
+
 /// Point-mass actors spread over the three corridor environments of `dir`.
 fn corridor_envs(dir: &str, actors: usize, seed: u64) -> mphrl::env::VecEnv<mphrl::env::PointMaze> {
     let mazes: Vec<mphrl::maze::Maze> = (1..=3)
@@ -605,4 +686,185 @@ fn a_run_stops_at_the_first_unsolved_task_unless_told_to_go_on() {
     assert_eq!(run.state().tasks.len(), 2);
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&dir2);
+}
+
+/// An MPHRL agent over the corridor labels with `edit` applied, its point-mass D-Maze
+/// actors (4 × 64 steps), and one rollout of them.
+fn agent_and_rollout(
+    edit: impl FnOnce(&mut AgentConfig),
+) -> (
+    mphrl::mphrl::Agent,
+    Rollout,
+    Vec<mphrl::env::EpisodeSummary>,
+) {
+    let mut config = AgentConfig {
+        ppo: PpoConfig {
+            actors: 4,
+            steps_per_actor: 64,
+            minibatch_per_actor: 16,
+            epochs: 2,
+            ..PpoConfig::default()
+        },
+        policy_hidden: vec![16, 16],
+        ..AgentConfig::default()
+    };
+    edit(&mut config);
+    let m = mphrl::maze::Maze::from_file(maze("d-maze.toml")).unwrap();
+    let envs = (0..4)
+        .map(|_| mphrl::env::PointMaze::new(m.clone(), PointMazeConfig::default()))
+        .collect();
+    let mut envs = mphrl::env::VecEnv::new(envs, 3).with_threads(2);
+    let mut agent =
+        mphrl::mphrl::Agent::new(config, envs.observation_dim(), envs.action_dim(), 5).unwrap();
+    let (rollout, episodes) = agent.collect(&mut envs);
+    (agent, rollout, episodes)
+}
+
+/// The progress of an iteration at the start of the source task, or of a later one.
+fn progress(source_task: bool) -> mphrl::mphrl::TaskProgress {
+    mphrl::mphrl::TaskProgress {
+        source_task,
+        timesteps: 0,
+        budget: 100_000,
+    }
+}
+
+fn gating_params(agent: &mphrl::mphrl::Agent) -> Vec<f32> {
+    agent.gating.as_ref().unwrap().net.params().to_vec()
+}
+
+fn policy_params(agent: &mphrl::mphrl::Agent) -> Vec<f32> {
+    let p = &agent.policy;
+    p.subpolicies
+        .iter()
+        .flat_map(|s| s.params().iter().copied())
+        .chain(p.log_std.iter().flatten().copied())
+        .collect()
+}
+
+#[test]
+fn the_coupled_posterior_is_eq_1_and_trains_another_gating_controller() {
+    use mphrl::mphrl::gating::posterior;
+    use mphrl::mphrl::Posterior;
+    // Eq. 1 on one sample, K = 3: P(M_k|s') ∝ P(M_k|s) · π_k(a|s) · T̂_k(s'|s, a).
+    let prior = [0.5f32, 0.3, 0.2];
+    let pi = [0.1f32, 0.6, 0.3];
+    let lik = [0.2f32, 0.2, 0.6];
+    let col = |v: [f32; 3]| DMatrix::from_column_slice(3, 1, &v.map(f32::ln));
+    let mut post = DMatrix::zeros(0, 0);
+    posterior(&col(prior), &col(lik), Some(&col(pi)), &mut post);
+    let joint: Vec<f32> = (0..3).map(|k| prior[k] * pi[k] * lik[k]).collect();
+    let total: f32 = joint.iter().sum();
+    for k in 0..3 {
+        assert!((post[k] - joint[k] / total).abs() < 1e-6, "{post}");
+    }
+    // Eq. 8 (decoupled) leaves π out.
+    posterior(&col(prior), &col(lik), None, &mut post);
+    assert!((post[2] - 0.12 / (0.1 + 0.06 + 0.12)).abs() < 1e-6);
+
+    // The agent's switch: the same rollout trains the gating controller differently.
+    let trained = |p: Posterior| {
+        let (mut agent, rollout, episodes) = agent_and_rollout(|c| c.gating.posterior = p);
+        let before = gating_params(&agent);
+        agent.update(&rollout, &episodes, progress(true));
+        assert_ne!(
+            gating_params(&agent),
+            before,
+            "{p:?}: the gating controller trains"
+        );
+        gating_params(&agent)
+    };
+    assert_ne!(trained(Posterior::Coupled), trained(Posterior::Decoupled));
+}
+
+#[test]
+fn hard_gating_acts_with_one_subpolicy_the_controllers_most_probable() {
+    use mphrl::mphrl::GatingMode;
+    let (soft, rollout, _) = agent_and_rollout(|_| {});
+    let (hard, _, _) = agent_and_rollout(|c| c.gating.mode = GatingMode::Hard);
+    let (soft, hard) = (soft.acting(), hard.acting());
+    let (mut s_soft, mut s_hard) = (soft.scratch(), hard.scratch());
+    let mut action = vec![0.0; 2];
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut mixed = 0;
+    for obs in rollout.obs.column_iter().take(100) {
+        let obs = obs.as_slice();
+        soft.act(
+            obs,
+            mphrl::env::Labels::default,
+            &mut s_soft,
+            &mut rng,
+            &mut action,
+        );
+        let acted = hard.act(
+            obs,
+            mphrl::env::Labels::default,
+            &mut s_hard,
+            &mut rng,
+            &mut action,
+        );
+        let best = (0..4)
+            .max_by(|&a, &b| s_soft.probs[a].total_cmp(&s_soft.probs[b]))
+            .unwrap();
+        let mut one_hot = vec![0.0; 4];
+        one_hot[best] = 1.0;
+        assert_eq!(s_hard.probs, one_hot);
+        assert_eq!(acted, best);
+        mixed += (s_soft.probs[best] < 0.99) as usize;
+    }
+    assert!(
+        mixed > 50,
+        "the soft weights were mixtures in {mixed} of 100 states"
+    );
+}
+
+#[test]
+fn the_safety_filter_leaves_out_of_later_tasks_updates_the_samples_it_flags() {
+    // A limit no sample's gating cross-entropy is below: on a later task no sample
+    // updates the subpolicies; on the source task the filter is off.
+    let filtered = |limit: Option<f32>, source_task: bool| {
+        let (mut agent, rollout, episodes) = agent_and_rollout(|c| c.gating.safety_filter = limit);
+        let before = policy_params(&agent);
+        agent.update(&rollout, &episodes, progress(source_task));
+        policy_params(&agent) == before
+    };
+    assert!(filtered(Some(1e-9), false), "every sample was flagged");
+    assert!(
+        !filtered(Some(1e-9), true),
+        "the source task is not filtered"
+    );
+    assert!(!filtered(None, false));
+    assert!(!filtered(Some(1e9), false), "no sample was flagged");
+}
+
+#[test]
+fn gating_transfer_keeps_the_controller_of_the_previous_task() {
+    // With a zero gating learning rate on later tasks the controller at the end of the
+    // run is the one task 2 started with: task 1's own (transfer) or a fresh one.
+    let d = maze("d-maze.toml");
+    let config = |tasks: Vec<PathBuf>, transfer: bool| {
+        let mut c = point_config(
+            "transfer",
+            tasks,
+            Method::Mphrl,
+            LabelScheme::Corridor,
+            2048,
+        );
+        c.agent.gating.lr_target = 0.0;
+        c.lifelong.transfer_gating = transfer;
+        c.lifelong.stop_at_unsolved = false;
+        c
+    };
+    let end_gating = |c: TrainConfig, name: &str| {
+        let dir = scratch(name);
+        let (run, _) = train(c, &dir);
+        let g = gating_params(run.agent());
+        let _ = std::fs::remove_dir_all(&dir);
+        g
+    };
+    let after_task_1 = end_gating(config(vec![d.clone()], false), "transfer-1");
+    let transferred = end_gating(config(vec![d.clone(), d.clone()], true), "transfer-2");
+    let reset = end_gating(config(vec![d.clone(), d], false), "transfer-reset");
+    assert_eq!(transferred, after_task_1);
+    assert_ne!(reset, after_task_1);
 }

@@ -259,11 +259,16 @@ fn the_expert_solves_every_task_passing_every_stage_in_order() {
             });
             assert!(run.success, "{} seed {seed}: {run:?}", task.name());
             assert!(run.steps <= 1536);
-            // The return is the start potential: 60 per stage set plus 70 per later drop.
+            // The rewards are the potential's decreases and it ends at 0 on success: the
+            // return is the start potential (60 per stage set plus 70 per later drop).
             let drops = task.drops().len();
+            let mut env = PickPlace::new(task, config());
+            env.reset(seed, &mut vec![0.0; env.observation_dim()]);
+            let start = env.potential();
+            assert!(start > 60.0 + 70.0 * (drops - 1) as f32, "{start}");
             assert!(
-                run.episode_return > 60.0 + 70.0 * (drops - 1) as f32,
-                "{} return {}",
+                (run.episode_return - start).abs() < 1e-4 * start,
+                "{} return {} from a start potential of {start}",
                 task.name(),
                 run.episode_return
             );
@@ -402,7 +407,7 @@ fn pick_place_configs_and_presets_train() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.starts_with("pp.toml: env.tasks: unknown pick-and-place task `task-9`"),
+        e.starts_with("pp.toml: env.tasks: expected task names task-0 .. task-7, found task-9"),
         "{e}"
     );
 

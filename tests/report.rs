@@ -384,3 +384,62 @@ fn a_run_that_stopped_at_an_unsolved_task_is_finished() {
     assert!(!md.contains("| in progress"), "{md}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Copies the directory tree `from` to `to`.
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+/// The experiment directories of `results` (those holding a table.md), sorted.
+fn tables(results: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(results)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("table.md").is_file())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn make_sh_regenerates_the_committed_tables_byte_for_byte() {
+    // In a copy of results/ (the script writes where it runs), with this build's binary.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let work = scratch("make-sh");
+    copy_tree(&root.join("results"), &work.join("results"));
+    let out = std::process::Command::new("sh")
+        .args(["results/make.sh", "results/runs"])
+        .current_dir(&work)
+        .env("MPHRL", env!("CARGO_BIN_EXE_mphrl"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let committed = tables(&root.join("results"));
+    assert!(committed.len() >= 20, "{committed:?}");
+    assert_eq!(tables(&work.join("results")), committed);
+    for name in &committed {
+        for file in ["table.md", "table.csv"] {
+            let read =
+                |dir: &Path| std::fs::read(dir.join("results").join(name).join(file)).unwrap();
+            assert!(
+                read(root) == read(&work),
+                "results/{name}/{file} differs from what results/make.sh makes of results/runs"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+}

@@ -398,11 +398,6 @@ fn hip_torque_gives_the_joint_space_acceleration() {
     robot.joint_velocities(&world.multibody_joints, &mut qd);
     let measured = qd[0] / world.integration_parameters.dt;
 
-    // Against the hip's joint-space inertia at qpos0 (1.02566 with armature; MuJoCo).
-    assert!(
-        close(measured, 150.0 / 1.02566, 0.03),
-        "measured {measured}"
-    );
     // Against Rapier's own augmented mass (with damping·dt): (M⁻¹τ) at the hip.
     let mb = multibody(&world, &robot);
     let mut tau = nalgebra::DVector::<f32>::zeros(mb.ndofs());
@@ -414,6 +409,49 @@ fn hip_torque_gives_the_joint_space_acceleration() {
     );
     // The reaction spins the torso the other way about z.
     assert!(world.bodies[robot.root].angvel().z < 0.0);
+}
+
+#[test]
+fn joint_space_mass_matrix_diagonal_matches_mujoco_at_qpos0() {
+    // MuJoCo's compiled ant at qpos0 (robot-specs A.3): the torso at rest, every hinge at 0
+    // (the ankles outside their limits, which leave the mass matrix alone).
+    let (mut world, robot) = ant_world();
+    let pose = *world.bodies[robot.root].position();
+    robot.set_state(
+        &mut world.bodies,
+        &mut world.multibody_joints,
+        pose,
+        Vector::ZERO,
+        Vector::ZERO,
+        &[0.0; 8],
+        &[0.0; 8],
+    );
+    // The step assembles the augmented mass M + dt·damping at the pose it starts from.
+    world.step();
+    let mb = multibody(&world, &robot);
+    let inverse = mb.inv_augmented_mass().try_inverse().expect("invertible");
+    let mass = inverse.try_inverse().expect("invertible");
+    let dt = world.integration_parameters.dt;
+    let diag = |dof: usize| mass[(dof, dof)] - mb.damping()[dof] * dt;
+    for (dof, expected) in [0.91088, 0.91088, 0.91088, 0.12969, 0.12969, 0.24942]
+        .into_iter()
+        .enumerate()
+    {
+        assert!(
+            close(diag(dof), expected, 1e-3),
+            "root DoF {dof}: {}",
+            diag(dof)
+        );
+    }
+    for joint in &robot.joints {
+        let expected = if joint.name.starts_with("hip") {
+            1.02566
+        } else {
+            1.00808
+        };
+        let d = diag(joint.dof);
+        assert!(close(d, expected, 1e-4), "{}: {d}", joint.name);
+    }
 }
 
 /// A fixed base with a prismatic slider (x) carrying a continuous arm (y).

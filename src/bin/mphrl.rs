@@ -320,7 +320,11 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             if let Some(task) = pick_place {
                 let task = parse_task(&task, "--pick-place")?;
-                let actions = read_actions(&actions, 5, "root, shoulder, elbow, wrist, grasp")?;
+                let actions = mphrl::replay::read_actions(
+                    &actions,
+                    5,
+                    "root, shoulder, elbow, wrist, grasp",
+                )?;
                 let config = mphrl::env::PickPlaceConfig::default();
                 let rows = mphrl::replay::replay_pick_place(task, &config, &actions, seed)
                     .map_err(|(i, e)| anyhow::anyhow!("action row {}: {e}", i + 1))?;
@@ -344,10 +348,11 @@ fn run(cli: Cli) -> Result<()> {
                 Some("none") | None => None,
                 Some(path) => Some(Maze::from_file(path)?),
             };
-            let actions: Vec<[f32; 8]> = read_actions(&actions, 8, "Gymnasium's Ant order")?
-                .into_iter()
-                .map(|v| std::array::from_fn(|k| v[k]))
-                .collect();
+            let actions: Vec<[f32; 8]> =
+                mphrl::replay::read_actions(&actions, 8, "Gymnasium's Ant order")?
+                    .into_iter()
+                    .map(|v| std::array::from_fn(|k| v[k]))
+                    .collect();
             let rows = mphrl::replay::replay_ant(maze, &AntMazeConfig::default(), &actions, seed);
             let bytes = mphrl::replay::csv_bytes(
                 &mphrl::replay::REPLAY_HEADER,
@@ -463,6 +468,9 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
         "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
         other => bail!("--world {other}: expected `point` or `ant`"),
     };
+    config
+        .validate()
+        .map_err(|e| anyhow::anyhow!("learn-primitives: {e}"))?;
     let mut last = String::new();
     let learned = learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
         tracing::info!(
@@ -695,12 +703,15 @@ mod progress {
     use mphrl::experiment::TrainConfig;
     use mphrl::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
 
-    /// A progress bar on a terminal, log lines otherwise or with --quiet.
+    /// A progress bar on a terminal, log lines otherwise or with --quiet. The bar counts
+    /// the run's steps, as the log lines do; its length is the most the run can still
+    /// take (every remaining task spending its whole budget, or --max-steps), so it
+    /// shortens when a task is solved early.
     pub struct Progress {
         bar: Option<ProgressBar>,
         budget: u64,
         tasks: usize,
-        done_budget: u64,
+        max_steps: Option<u64>,
     }
 
     impl Progress {
@@ -711,30 +722,43 @@ mod progress {
             max_steps: Option<u64>,
             quiet: bool,
         ) -> Self {
-            let budget = config.lifelong.task_budget;
-            let done_budget = budget * state.tasks.len() as u64;
-            let total = max_steps
-                .unwrap_or(budget * tasks as u64)
-                .min(budget * tasks as u64);
+            let mut progress = Self {
+                bar: None,
+                budget: config.lifelong.task_budget,
+                tasks,
+                max_steps,
+            };
             let bar = (!quiet).then(|| {
-                let b = ProgressBar::new(total);
+                let b = ProgressBar::new(0);
                 b.set_style(
                     ProgressStyle::with_template(
                         "{bar:30} {percent:>3}% {msg} [{elapsed_precise}, ≤{eta_precise} left]",
                     )
                     .expect("a valid template"),
                 );
-                b.set_position(done_budget + state.task_timesteps);
                 b
             });
             // Without a terminal the bar is hidden: log lines instead.
-            let bar = bar.filter(|b| !b.is_hidden());
-            Self {
-                bar,
-                budget,
-                tasks,
-                done_budget,
-            }
+            progress.bar = bar.filter(|b| !b.is_hidden());
+            progress.set_bar(state.task, state.task_timesteps, state.total_timesteps);
+            tracing::info!(
+                "success: the fraction of the episodes ended in the iteration that reached the goal \
+                 (– when none ended); moving: its mean over the task's last {} iterations in which \
+                 episodes ended (0 before any); the task is solved when moving ≥ {}",
+                config.lifelong.success_window,
+                config.lifelong.success_threshold
+            );
+            progress
+        }
+
+        /// Puts the bar at `total` steps of the run, in task `task` after `task_steps`.
+        fn set_bar(&self, task: usize, task_steps: u64, total: u64) {
+            let Some(b) = &self.bar else { return };
+            let later_tasks = self.tasks.saturating_sub(task + 1) as u64;
+            let most = total + self.budget.saturating_sub(task_steps) + self.budget * later_tasks;
+            let length = self.max_steps.map_or(most, |m| most.min(m)).max(total);
+            b.set_length(length);
+            b.set_position(total);
         }
 
         pub fn finish(&self) {
@@ -744,22 +768,33 @@ mod progress {
         }
     }
 
+    /// `x` with `decimals` decimals, or – when no episode ended (`episodes` 0).
+    fn per_episode(x: f32, episodes: usize, decimals: usize) -> String {
+        if episodes == 0 {
+            "–".to_string()
+        } else {
+            format!("{x:.decimals$}")
+        }
+    }
+
     impl Observer for Progress {
         fn iteration(&mut self, _run: &RunInfo<'_>, r: &IterationRecord) {
+            let s = &r.stats;
             let line = format!(
-                "task {}/{} it {} | {} steps | success {:.2} (moving {:.2}) | return {:.1} | {:.0} steps/s",
+                "task {}/{} it {} | {} steps | {} episodes, success {} (moving {:.2}), return {} | {:.0} steps/s",
                 r.task + 1,
                 self.tasks,
                 r.iteration,
                 r.timesteps,
-                r.stats.success_rate,
+                s.episodes,
+                per_episode(s.success_rate, s.episodes, 2),
                 r.moving_success_rate,
-                r.stats.mean_return,
+                per_episode(s.mean_return, s.episodes, 1),
                 r.steps_per_second
             );
             match &self.bar {
                 Some(b) => {
-                    b.set_position(self.done_budget + r.task_timesteps);
+                    self.set_bar(r.task, r.task_timesteps, r.timesteps);
                     b.set_message(line);
                 }
                 None => tracing::info!("{line}"),
@@ -767,7 +802,6 @@ mod progress {
         }
 
         fn task_end(&mut self, run: &RunInfo<'_>, t: &TaskRecord) {
-            self.done_budget += self.budget;
             let line = format!(
                 "task {} ({}) {} after {} steps",
                 t.index + 1,
@@ -785,37 +819,6 @@ mod progress {
             }
         }
     }
-}
-
-/// Reads an action CSV: rows of `width` finite numbers (in the `order` named in errors);
-/// a first row that is not numeric is a header.
-fn read_actions(path: &Path, width: usize, order: &str) -> Result<Vec<Vec<f32>>> {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("{}: cannot read the action file", path.display()))?;
-    let mut rows = Vec::new();
-    for (i, rec) in r.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: line {}", path.display(), i + 1))?;
-        let parsed: Result<Vec<f32>, _> = rec.iter().map(str::parse::<f32>).collect();
-        match parsed {
-            Err(_) if i == 0 => continue, // header
-            Err(e) => bail!("{}: line {}: not a number ({e})", path.display(), i + 1),
-            Ok(v) if v.len() != width => bail!(
-                "{}: line {}: expected {width} actions ({order}), found {}",
-                path.display(),
-                i + 1,
-                v.len()
-            ),
-            Ok(v) if v.iter().any(|x| !x.is_finite()) => {
-                bail!("{}: line {}: actions must be finite", path.display(), i + 1)
-            }
-            Ok(v) => rows.push(v),
-        }
-    }
-    Ok(rows)
 }
 
 /// A pick-and-place task from a number 0-7 or a name `task-N`; `arg` names the option.

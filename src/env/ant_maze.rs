@@ -27,8 +27,9 @@ use serde::{Deserialize, Serialize};
 use super::ant::AntBody;
 use super::{
     goal_direction, layout, maze_labels, Env, EnvStateError, Failure, Info, LabelScheme, Labels,
-    ObsRange, Step,
+    ObsRange, Step, MAX_HORIZON, MAX_WEIGHT,
 };
+use crate::check::{self, InvalidValue};
 use crate::maze::Maze;
 use crate::sim::{Lidar, LidarConfig, SimConfig};
 
@@ -69,6 +70,31 @@ impl Default for AntMazeConfig {
             healthy_z: [0.2, 1.0],
             reset_noise: 0.1,
         }
+    }
+}
+
+impl AntMazeConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("horizon", self.horizon, 1, MAX_HORIZON)?;
+        self.sim.validate().map_err(|e| e.within("sim"))?;
+        self.lidar.validate().map_err(|e| e.within("lidar"))?;
+        check::in_range("progress_weight", self.progress_weight, 0.0, MAX_WEIGHT)?;
+        check::in_range("control_weight", self.control_weight, 0.0, MAX_WEIGHT)?;
+        check::in_range("contact_weight", self.contact_weight, 0.0, MAX_WEIGHT)?;
+        check::in_range(
+            "termination_penalty",
+            self.termination_penalty,
+            0.0,
+            MAX_WEIGHT,
+        )?;
+        let [low, high] = self.healthy_z;
+        check::in_range("healthy_z[0]", low, 0.0, 10.0)?;
+        if !(high > low && high <= 10.0) {
+            let expected = format!("a height in ({low}, 10] (above healthy_z[0])");
+            return Err(InvalidValue::new("healthy_z[1]", expected, high));
+        }
+        check::in_range("reset_noise", self.reset_noise, 0.0, 1.0)
     }
 }
 
@@ -127,6 +153,12 @@ impl AntMaze {
     /// The ant and its Rapier world.
     pub fn ant(&self) -> &AntBody {
         &self.ant
+    }
+
+    /// The ant, to put it in a chosen state (a scripted start, a test); the path distance
+    /// of the progress reward and the step count stay as they are.
+    pub fn ant_mut(&mut self) -> &mut AntBody {
+        &mut self.ant
     }
 
     /// The configuration.

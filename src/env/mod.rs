@@ -207,6 +207,11 @@ pub(crate) fn goal_direction(maze: &crate::maze::Maze, xy: [f32; 2]) -> [f32; 2]
     [dx / n, dy / n]
 }
 
+/// Longest episode horizon a configuration may ask for (steps).
+pub const MAX_HORIZON: usize = 1_000_000;
+/// Largest reward weight or penalty a configuration may ask for.
+pub const MAX_WEIGHT: f32 = 1e6;
+
 /// Up to this many reward terms are reported separately.
 pub const MAX_REWARD_TERMS: usize = 4;
 

@@ -41,6 +41,7 @@ use serde::{Deserialize, Serialize};
 use super::stacker::{target_position, Stacker, NUM_BOXES};
 use super::stage::{potential, Geometry, Stage, StageOutcome, NUM_STAGES};
 use super::{layout, Env, EnvStateError, Failure, Info, LabelScheme, Labels, ObsRange, Step};
+use crate::check::{self, InvalidValue};
 use crate::sim::SimConfig;
 
 /// One drop of a task: move `box_index` to `slot` at `level` (0: on the table, 1: on top
@@ -162,6 +163,16 @@ impl Default for PickPlaceConfig {
             joint_noise: 0.05,
             box_noise: 0.01,
         }
+    }
+}
+
+impl PickPlaceConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("horizon", self.horizon, 1, super::MAX_HORIZON)?;
+        self.sim.validate().map_err(|e| e.within("sim"))?;
+        check::in_range("joint_noise", self.joint_noise, 0.0, 1.0)?;
+        check::in_range("box_noise", self.box_noise, 0.0, 0.1)
     }
 }
 

@@ -29,8 +29,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     goal_direction, layout, maze_labels, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange,
-    Step,
+    Step, MAX_HORIZON, MAX_WEIGHT,
 };
+use crate::check::{self, InvalidValue};
 use crate::maze::{Maze, WallBox};
 use crate::sim::{Lidar, LidarConfig, SimConfig, World};
 
@@ -77,6 +78,23 @@ impl Default for PointMazeConfig {
             reset_noise: 0.1,
             lidar: LidarConfig::default(),
         }
+    }
+}
+
+impl PointMazeConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("horizon", self.horizon, 1, MAX_HORIZON)?;
+        check::positive("mass", self.mass, 1e4)?;
+        check::positive("radius", self.radius, 10.0)?;
+        check::positive("max_force", self.max_force, 1e6)?;
+        check::in_range("damping", self.damping, 0.0, 1e6)?;
+        check::positive("dt", self.dt, 0.1)?;
+        check::in_range("substeps", self.substeps, 1, 100)?;
+        check::in_range("progress_weight", self.progress_weight, 0.0, MAX_WEIGHT)?;
+        check::in_range("control_weight", self.control_weight, 0.0, MAX_WEIGHT)?;
+        check::in_range("reset_noise", self.reset_noise, 0.0, 10.0)?;
+        self.lidar.validate().map_err(|e| e.within("lidar"))
     }
 }
 

@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::check::{self, InvalidValue};
 use crate::env::{
-    AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
+    AntMaze, AntMazeConfig, Env, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
     PointMazeConfig,
 };
 use crate::lifelong::LifelongConfig;
 use crate::maze::{Maze, MazeError};
-use crate::mphrl::AgentConfig;
+use crate::mphrl::{AgentConfig, PrimitivesConfig};
 
 /// Which environment the tasks run in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,6 +92,43 @@ impl EnvConfig {
             }
             EnvConfig::PickPlace { tasks, .. } => tasks.clone(),
         }
+    }
+
+    /// The environment kind as a configuration file writes it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            EnvConfig::PointMaze { .. } => "point-maze",
+            EnvConfig::AntMaze { .. } => "ant-maze",
+            EnvConfig::PickPlace { .. } => "pick-place",
+        }
+    }
+
+    /// The label schemes the environment fills.
+    pub fn label_schemes(&self) -> &'static [LabelScheme] {
+        match self {
+            EnvConfig::PointMaze { .. } | EnvConfig::AntMaze { .. } => &LabelScheme::MAZE,
+            EnvConfig::PickPlace { .. } => &LabelScheme::PICK_PLACE,
+        }
+    }
+
+    /// Checks the tasks and the environment parameters (keys from `env` down).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        if self.num_tasks() == 0 {
+            return Err(InvalidValue::new("tasks", "at least one task", "none"));
+        }
+        let config = match self {
+            EnvConfig::PointMaze { config, .. } => config.validate(),
+            EnvConfig::AntMaze { config, .. } => config.validate(),
+            EnvConfig::PickPlace { tasks, config } => {
+                for name in tasks {
+                    PickPlaceTask::from_name(name).map_err(|_| {
+                        InvalidValue::new("tasks", "task names task-0 .. task-7", name)
+                    })?;
+                }
+                config.validate()
+            }
+        };
+        config.map_err(|e| e.within("config"))
     }
 
     /// Loads every task (so a bad maze file or task name fails before training starts).
@@ -208,45 +246,55 @@ impl TrainConfig {
         without_threads(self) == without_threads(other)
     }
 
-    /// Checks values that parse but cannot run.
+    /// Checks values that parse but cannot run; the error names `file` and the key.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
-        let bad = |message: String| {
-            Err(ConfigError::Invalid {
-                file: file.to_string(),
-                message,
-            })
-        };
-        let p = &self.agent.ppo;
-        if self.env.num_tasks() == 0 {
-            return bad("env.tasks: expected at least one task".into());
+        self.check().map_err(|e| ConfigError::Invalid {
+            file: file.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Every section's own checks, and the checks across sections.
+    fn check(&self) -> Result<(), InvalidValue> {
+        if let Some(t) = self.threads {
+            check::in_range("threads", t, 1, 1024)?;
         }
-        if let EnvConfig::PickPlace { tasks, .. } = &self.env {
-            for name in tasks {
-                if let Err(e) = PickPlaceTask::from_name(name) {
-                    return bad(format!("env.tasks: {e}"));
-                }
-            }
-        }
-        if p.actors == 0 || p.steps_per_actor == 0 || p.epochs == 0 || p.minibatch_per_actor == 0 {
-            return bad("agent.ppo: actors, steps_per_actor, epochs and minibatch_per_actor must be positive".into());
-        }
-        if !(0.0..=1.0).contains(&self.lifelong.success_threshold) {
-            return bad(format!(
-                "lifelong.success_threshold: expected a fraction in [0, 1], found {}",
-                self.lifelong.success_threshold
+        self.env.validate().map_err(|e| e.within("env"))?;
+        let schemes = self.env.label_schemes();
+        if !schemes.contains(&self.agent.labels) {
+            let names: Vec<String> = schemes.iter().map(|s| scheme_name(*s)).collect();
+            return Err(InvalidValue::new(
+                "agent.labels",
+                format!(
+                    "a label scheme of the {} environment ({})",
+                    self.env.kind(),
+                    names.join(", ")
+                ),
+                scheme_name(self.agent.labels),
             ));
         }
-        if let Some(n) = self.lifelong.relearn_from {
-            if n == 0 || n >= self.env.num_tasks() {
-                return bad(format!(
-                    "lifelong.relearn_from: expected a task number in 1..{} (tasks after it are relearned), found {n}",
-                    self.env.num_tasks()
-                ));
-            }
+        let learns_primitives = matches!(
+            self.agent.primitives,
+            PrimitivesConfig::Learned { file: None, .. }
+        );
+        if learns_primitives && matches!(self.env, EnvConfig::PickPlace { .. }) {
+            return Err(InvalidValue::new(
+                "agent.primitives.file",
+                "a primitives file (primitives are learned in corridor mazes only)",
+                "none",
+            ));
         }
-        if self.lifelong.success_window == 0 || self.lifelong.task_budget == 0 {
-            return bad("lifelong.success_window and lifelong.task_budget must be positive".into());
-        }
-        Ok(())
+        self.agent.validate().map_err(|e| e.within("agent"))?;
+        self.lifelong
+            .validate(self.env.num_tasks())
+            .map_err(|e| e.within("lifelong"))
     }
+}
+
+/// A label scheme as a configuration file writes it (`box-stage`).
+fn scheme_name(scheme: LabelScheme) -> String {
+    serde_json::to_value(scheme)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{scheme:?}"))
 }

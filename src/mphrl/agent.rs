@@ -14,6 +14,7 @@ use super::gating::{self, GatingController, Posterior};
 use super::model_primitive::{HandDesigned, Learned, ModelPrimitives, Transitions};
 use super::policy::{mixture, MixturePolicy};
 use super::ppo::{self, gae, gather_columns, PpoBatch, PpoConfig, PpoLearner, PpoStats, Rollout};
+use crate::check::{self, InvalidValue};
 use crate::env::{Env, EpisodeSummary, LabelScheme, VecEnv};
 use crate::nn::{
     categorical, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace, NnError, NormalizerConfig,
@@ -140,7 +141,59 @@ impl Default for AgentConfig {
     }
 }
 
+impl PrimitivesConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        match self {
+            PrimitivesConfig::HandDesigned {
+                sigma_inside,
+                sigma_outside,
+            } => {
+                check::in_range("sigma_inside", *sigma_inside, 0.0, 100.0)?;
+                check::in_range("sigma_outside", *sigma_outside, 0.0, 100.0)
+            }
+            PrimitivesConfig::Learned { learn, .. } => {
+                learn.validate().map_err(|e| e.within("learn"))
+            }
+        }
+    }
+}
+
+impl GatingConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::layer_sizes("hidden", &self.hidden)?;
+        check::in_range("lr_source", self.lr_source, 0.0, 1.0)?;
+        check::in_range("lr_target", self.lr_target, 0.0, 1.0)?;
+        check::in_range("epochs_target", self.epochs_target, 1, 1000)?;
+        match self.safety_filter {
+            Some(f) => check::positive("safety_filter", f, 1e6),
+            None => Ok(()),
+        }
+    }
+}
+
 impl AgentConfig {
+    /// Checks every field's range (the key and range are in the error). Whether the label
+    /// scheme fits the environment is the run configuration's check.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        self.primitives
+            .validate()
+            .map_err(|e| e.within("primitives"))?;
+        check::layer_sizes("policy_hidden", &self.policy_hidden)?;
+        check::layer_sizes("value_hidden", &self.value_hidden)?;
+        self.gating.validate().map_err(|e| e.within("gating"))?;
+        self.ppo.validate().map_err(|e| e.within("ppo"))?;
+        self.normalizer.validate().map_err(|e| match e {
+            NnError::InvalidValue {
+                field,
+                expected,
+                found,
+            } => InvalidValue::new(&format!("normalizer.{field}"), expected, found),
+            other => InvalidValue::new("normalizer", "valid settings", other),
+        })
+    }
+
     /// Number of subpolicies: K of the label scheme for MPHRL, 1 for PPO.
     pub fn num_subpolicies(&self) -> usize {
         match self.method {

@@ -21,6 +21,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::policy::resize;
+use crate::check::{self, InvalidValue};
 use crate::nn::{Init, Mlp, MlpCache, NnError};
 
 /// A batch of transitions to score, samples as columns.
@@ -271,6 +272,17 @@ impl Default for LearnPrimitivesConfig {
             minibatch: 4096,
             lr: 3e-4,
         }
+    }
+}
+
+impl LearnPrimitivesConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("steps", self.steps, 1, 10_000_000_000)?;
+        self.agent.validate().map_err(|e| e.within("agent"))?;
+        check::in_range("epochs", self.epochs, 1, 1000)?;
+        check::in_range("minibatch", self.minibatch, 1, 1_000_000)?;
+        check::in_range("lr", self.lr, 0.0, 1.0)
     }
 }
 

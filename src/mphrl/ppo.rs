@@ -10,6 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::policy::{mixture, resize, MixturePolicy, PolicyGrad};
+use crate::check::{self, InvalidValue};
 use crate::nn::{Adam, Mlp, MlpCache};
 
 /// The PPO hyperparameters (the paper's Table 1; one line each).
@@ -62,6 +63,29 @@ impl Default for PpoConfig {
 }
 
 impl PpoConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("actors", self.actors, 1, 1024)?;
+        check::in_range("steps_per_actor", self.steps_per_actor, 1, 1_000_000)?;
+        check::in_range("epochs", self.epochs, 1, 1000)?;
+        check::in_range(
+            "minibatch_per_actor",
+            self.minibatch_per_actor,
+            1,
+            1_000_000,
+        )?;
+        check::in_range("gamma", self.gamma, 0.0, 1.0)?;
+        check::in_range("lambda", self.lambda, 0.0, 1.0)?;
+        check::positive("clip", self.clip, 1.0)?;
+        check::in_range("value_coef", self.value_coef, 0.0, 1e3)?;
+        check::in_range("lr", self.lr, 0.0, 1.0)?;
+        check::positive("adam_eps", self.adam_eps, 1.0)?;
+        if let Some(c) = self.max_grad_norm {
+            check::positive("max_grad_norm", c, 1e6)?;
+        }
+        check::in_range("anneal_floor", self.anneal_floor, 0.0, 1.0)
+    }
+
     /// Samples per iteration.
     pub fn batch_size(&self) -> usize {
         self.actors * self.steps_per_actor

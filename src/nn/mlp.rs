@@ -93,10 +93,17 @@ impl TryFrom<MlpRecord> for Mlp {
 /// Number of parameters of an MLP with these layer sizes, or why the sizes
 /// are invalid.
 fn param_count(sizes: &[usize]) -> Result<usize, NnError> {
+    let invalid = || NnError::InvalidSizes(sizes.to_vec());
     if sizes.len() < 2 || sizes.contains(&0) {
-        return Err(NnError::InvalidSizes(sizes.to_vec()));
+        return Err(invalid());
     }
-    Ok(sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum())
+    // Checked: the sizes may come from a file.
+    sizes.windows(2).try_fold(0usize, |n, w| {
+        w[0].checked_mul(w[1])
+            .and_then(|p| p.checked_add(w[1]))
+            .and_then(|p| p.checked_add(n))
+            .ok_or_else(invalid)
+    })
 }
 
 impl Mlp {

@@ -5,6 +5,7 @@ use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::WALL_GROUP;
+use crate::check::{self, InvalidValue};
 use crate::sim::World;
 
 /// The frame the ray directions are fixed in.
@@ -42,6 +43,16 @@ impl Default for LidarConfig {
             max_range: 50.0,
             height: 0.4,
         }
+    }
+}
+
+impl LidarConfig {
+    /// Checks every field's range: 1-360 rays, a range of at most 10 km, a scan height of
+    /// at most 10 m.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("rays", self.rays, 1, 360)?;
+        check::positive("max_range", self.max_range, 1e4)?;
+        check::positive("height", self.height, 10.0)
     }
 }
 

@@ -5,6 +5,7 @@ use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{scenery_groups, FLOOR_GROUP, WALL_GROUP};
+use crate::check::{self, InvalidValue};
 use crate::maze::WallBox;
 
 /// Physics timing and contact settings. The defaults are the faithful setting (MuJoCo's
@@ -42,6 +43,17 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
+    /// Checks every field's range: a step of at most 0.1 s, 1-100 substeps and solver
+    /// iterations, contact softness finite and positive, a skin of at most 0.1 m.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::positive("dt", self.dt, 0.1)?;
+        check::in_range("substeps", self.substeps, 1, 100)?;
+        check::in_range("solver_iterations", self.solver_iterations, 1, 100)?;
+        check::positive("contact_frequency", self.contact_frequency, 1e4)?;
+        check::positive("contact_damping_ratio", self.contact_damping_ratio, 1e3)?;
+        check::in_range("contact_skin", self.contact_skin, 0.0, 0.1)
+    }
+
     /// Duration of one environment step (s).
     pub fn env_dt(&self) -> f32 {
         self.dt * self.substeps as f32
