@@ -32,6 +32,12 @@ fn rest_height_after_five_seconds_matches_mujoco() {
         ant.reset(0, 0.0);
         settle(&mut ant, 5.0, &sim);
         let z = ant.state().position.z;
+        // MuJoCo's ant rests at 0.3725 m (2.3.7) to 0.3825 m (4.0.1); ours at 0.364 m, so
+        // this window is wider than MuJoCo's below. The 5 mm skin alone reproduces 0.3727 m
+        // with stiff contacts (robot-specs.md, Rapier recipe 6); the 8 Hz, ratio 2
+        // contacts that stop the rebound (`dropped_ant_does_not_bounce`) let the feet sink a further
+        // ~9 mm under the ant's weight. Meeting MuJoCo's window needs other contact or
+        // skin settings, measured against the rebound, limit and friction tests.
         assert!((0.36..=0.39).contains(&z), "rest height {z} m with {sim:?}");
     }
 }

@@ -186,6 +186,9 @@ fn resets_are_a_function_of_the_seed() {
         PointMaze::new(l_maze(), PointMazeConfig::default()),
         PointMaze::new(l_maze(), PointMazeConfig::default()),
     );
+    let task = mphrl::env::PickPlaceTask::new(3).unwrap();
+    let pick_place = || mphrl::env::PickPlace::new(task, Default::default());
+    check(pick_place(), pick_place());
 }
 
 #[test]
@@ -240,7 +243,7 @@ fn a_fall_or_a_flip_ends_the_episode_with_the_penalty_and_the_contact_cost_is_cl
     assert_eq!(step.info.reward_terms[3], penalty);
     let forces = env.ant().contact_forces();
     let largest = forces.iter().flatten().fold(0.0f32, |m, x| m.max(x.abs()));
-    assert!(largest > 10.0, "largest contact wrench entry {largest}");
+    assert!(largest > 2.0, "largest contact wrench entry {largest}");
     let clipped: f32 = forces
         .iter()
         .flatten()

@@ -413,9 +413,12 @@ fn hip_torque_gives_the_joint_space_acceleration() {
 
 #[test]
 fn joint_space_mass_matrix_diagonal_matches_mujoco_at_qpos0() {
-    // MuJoCo's compiled ant at qpos0 (robot-specs A.3): the torso at rest, every hinge at 0
-    // (the ankles outside their limits, which leave the mass matrix alone).
-    let (mut world, robot) = ant_world();
+    // MuJoCo's compiled ant at qpos0 (robot-specs A.3): the torso at rest, every hinge at 0.
+    // The ankles' 0 is outside their limits; without the limits nothing moves them during
+    // the step that assembles the mass matrix (no gravity, no velocity).
+    let mut model = ant::model().expect("ant model");
+    model.joints.iter_mut().for_each(|j| j.limits = None);
+    let (mut world, robot) = world_with(&model, &ant::insert_options());
     let pose = *world.bodies[robot.root].position();
     robot.set_state(
         &mut world.bodies,
@@ -431,7 +434,9 @@ fn joint_space_mass_matrix_diagonal_matches_mujoco_at_qpos0() {
     let mb = multibody(&world, &robot);
     let inverse = mb.inv_augmented_mass().try_inverse().expect("invertible");
     let mass = inverse.try_inverse().expect("invertible");
-    let dt = world.integration_parameters.dt;
+    // Damping enters at the solver's substep (dt / solver iterations).
+    let ip = &world.integration_parameters;
+    let dt = ip.dt / ip.num_solver_iterations as f32;
     let diag = |dof: usize| mass[(dof, dof)] - mb.damping()[dof] * dt;
     for (dof, expected) in [0.91088, 0.91088, 0.91088, 0.12969, 0.12969, 0.24942]
         .into_iter()

@@ -116,8 +116,13 @@ impl AntBody {
     /// (`noise` = 0.1: U(±noise) on the 15 qpos entries, torso position, quaternion
     /// (renormalized) and hinge angles (kept inside the limits); noise·N(0, 1) on the 14
     /// qvel entries, the angular part in the torso frame). `noise` 0 gives the start state.
+    /// The recorded contact wrenches are cleared.
     pub fn reset(&mut self, seed: u64, noise: f32) {
         self.world.restore(&self.initial);
+        // No contact has been measured in the new episode yet (the first observation
+        // must not carry the last episode's).
+        let untouched = vec![[0.0; 6]; self.contacts.wrenches().len()];
+        self.contacts.set_wrenches(&untouched);
         if noise == 0.0 {
             self.world.refresh_collisions();
             return;
