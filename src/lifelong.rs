@@ -568,7 +568,7 @@ fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {
     let payload = match bytes.strip_prefix(MAGIC_UNCHECKED) {
         Some(payload) => payload,
         None => crate::io::unframe(MAGIC, &bytes)
-            .map_err(|e| file_error(path, format!("not a valid mphrl checkpoint ({e})")))?,
+            .map_err(|e| file_error(path, format!("not an mphrl checkpoint ({e})")))?,
     };
     postcard::from_bytes(payload).map_err(|e| {
         file_error(

@@ -321,7 +321,7 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
         LabelScheme::Corridor,
         1_500_000,
     );
-    let (_, rec) = train(config, &dir);
+    let (_, rec) = train(config.clone(), &dir);
     let steps: Vec<u64> = rec.tasks.iter().map(|t| t.timesteps).collect();
     assert!(rec.tasks.iter().all(|t| t.solved), "{:?}", rec.tasks);
     assert!(
@@ -329,6 +329,21 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
         "timesteps per task {steps:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+    // The control: tasks 2 and 3 learned from scratch (fresh subpolicies), same seed.
+    let scratch_steps: Vec<u64> = (1..3)
+        .map(|k| {
+            let mut alone = config.clone();
+            let EnvConfig::PointMaze { tasks, .. } = &mut alone.env else {
+                unreachable!()
+            };
+            *tasks = vec![tasks[k].clone()];
+            let dir = scratch(&format!("scratch-{k}"));
+            let (_, rec) = train(alone, &dir);
+            let _ = std::fs::remove_dir_all(&dir);
+            rec.tasks[0].timesteps
+        })
+        .collect();
+    eprintln!("lifelong {steps:?}, from scratch {scratch_steps:?}");
 }
 
 #[test]
@@ -343,17 +358,28 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
     );
     config.lifelong.stop_at_unsolved = false;
     let whole = scratch("whole");
-    let (_, _) = train(config.clone(), &whole);
+    let (whole_run, _) = train(config.clone(), &whole);
+    let whole_steps = whole_run.state().total_timesteps;
+    drop(whole_run);
 
     let parts = scratch("parts");
     let mut run = Run::create(config.clone(), &parts).unwrap();
     assert!(!run.train(Some(30_000), &mut Recorder::default()).unwrap());
     drop(run);
     let mut run = Run::resume(config.clone(), &parts).unwrap();
-    assert!(
-        run.train(Some(70_000), &mut Recorder::default()).unwrap()
-            || run.state().total_timesteps >= 70_000
-    );
+    let done = run.train(Some(70_000), &mut Recorder::default()).unwrap();
+    // It stops at the first iteration boundary at or past 70 000 steps, unless the whole
+    // run is shorter.
+    let steps = run.state().total_timesteps;
+    if whole_steps > 70_000 {
+        let batch = config.agent.ppo.batch_size() as u64;
+        assert!(
+            !done && (70_000..70_000 + batch).contains(&steps),
+            "{steps}"
+        );
+    } else {
+        assert!(done && steps == whole_steps, "{steps} of {whole_steps}");
+    }
     drop(run);
     // Resumed on another thread count: the same experiment, the same numbers.
     let mut fewer_threads = config.clone();
