@@ -76,6 +76,26 @@ impl Default for LifelongConfig {
     }
 }
 
+impl LifelongConfig {
+    /// Checks every field's range for a run of `num_tasks` tasks (the key and range are in
+    /// the error).
+    pub fn validate(&self, num_tasks: usize) -> Result<(), crate::check::InvalidValue> {
+        use crate::check::{in_range, InvalidValue};
+        in_range("task_budget", self.task_budget, 1, 1_000_000_000_000)?;
+        in_range("success_threshold", self.success_threshold, 0.0, 1.0)?;
+        in_range("success_window", self.success_window, 1, 1_000_000)?;
+        in_range("min_window", self.min_window, 1, self.success_window)?;
+        match self.relearn_from {
+            Some(n) if n == 0 || n >= num_tasks => Err(InvalidValue::new(
+                "relearn_from",
+                format!("a task number in 1..{num_tasks} (tasks after it are relearned)"),
+                n,
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// How a task ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TaskRecord {
@@ -215,7 +235,9 @@ fn file_error(path: &Path, message: impl std::fmt::Display) -> RunError {
     }
 }
 
-const MAGIC: &[u8; 8] = b"MPHRLCK1";
+const MAGIC: &[u8; 8] = b"MPHRLCK2";
+/// The header of checkpoints written before they carried a checksum (still read).
+const MAGIC_UNCHECKED: &[u8; 8] = b"MPHRLCK1";
 
 /// What `checkpoint.bin` holds (postcard after an 8-byte magic). The configuration is
 /// kept as its TOML text: its tagged enums need a self-describing format.
@@ -278,12 +300,33 @@ impl Run {
     }
 
     /// A run stopped before its first checkpoint (its directory has `config.toml` and
-    /// headers, perhaps learned primitives, but no `checkpoint.bin`) starts again from the
-    /// beginning, reusing what it had learned before its first iteration. A directory of
-    /// another experiment is refused.
+    /// headers, at most the first iteration's metrics row, perhaps learned primitives, but
+    /// no `checkpoint.bin`) starts again from the beginning, reusing what it had learned
+    /// before its first iteration. A directory of another experiment, or one whose
+    /// checkpoint was lost after more iterations, is refused.
     fn restart_unstarted(config: TrainConfig, dir: &Path) -> Result<Self, RunError> {
         config.validate("<config>")?;
         let lock = lock_dir(dir)?;
+        // The first iteration appends its row before the first checkpoint is written: more
+        // rows without a checkpoint mean the checkpoint was lost, and starting over would
+        // destroy them.
+        let metrics = dir.join("metrics.csv");
+        if let Ok(text) = std::fs::read_to_string(&metrics) {
+            let rows = text
+                .lines()
+                .skip(1)
+                .filter(|l| !l.trim().is_empty())
+                .count();
+            if rows > 1 {
+                return Err(file_error(
+                    &metrics,
+                    format!(
+                        "has {rows} iterations but there is no checkpoint.bin beside it: the \
+                         checkpoint was lost; move the directory away to start the run again"
+                    ),
+                ));
+            }
+        }
         let config_path = dir.join("config.toml");
         if config_path.exists() {
             let theirs = TrainConfig::from_file(&config_path)?;
@@ -525,8 +568,8 @@ impl Run {
                 .map(|e| e.save_state())
                 .unwrap_or_default(),
         };
-        let mut bytes = MAGIC.to_vec();
-        bytes.extend(postcard::to_stdvec(&ck).expect("a checkpoint serializes"));
+        let payload = postcard::to_stdvec(&ck).expect("a checkpoint serializes");
+        let bytes = crate::io::frame(MAGIC, &payload);
         let path = Self::checkpoint_path(&self.dir);
         write_atomic(&path, &bytes).map_err(|e| file_error(&path, e))
     }
@@ -708,10 +751,12 @@ fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {
 }
 
 fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<Checkpoint, RunError> {
-    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(file_error(path, "not an mphrl checkpoint (bad header)"));
-    }
-    postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+    let payload = match bytes.strip_prefix(MAGIC_UNCHECKED) {
+        Some(payload) => payload,
+        None => crate::io::unframe(MAGIC, bytes)
+            .map_err(|e| file_error(path, format!("not an mphrl checkpoint ({e})")))?,
+    };
+    postcard::from_bytes(payload).map_err(|e| {
         file_error(
             path,
             format!("corrupt or from another version of mphrl ({e})"),
