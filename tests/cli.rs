@@ -722,8 +722,15 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
             "{text}"
         );
     }
-    // The point maze: 10 observations, 2 actions.
-    let learned = mphrl::mphrl::Learned::load(&out_file, 10, 2).unwrap();
+    // They fit the point maze's observations and actions.
+    use mphrl::env::Env;
+    let maze = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("mazes/l-maze.toml");
+    let env = mphrl::env::PointMaze::new(
+        mphrl::maze::Maze::from_file(maze).unwrap(),
+        Default::default(),
+    );
+    let learned =
+        mphrl::mphrl::Learned::load(&out_file, env.observation_dim(), env.action_dim()).unwrap();
     assert_eq!(learned.nets.len(), 4);
     let zero = scratch("no-primitives.json");
     let out = mphrl(&[

@@ -41,6 +41,20 @@ fn multibody<'a>(world: &'a PhysicsWorld, robot: &RobotHandles) -> &'a Multibody
         .0
 }
 
+/// Puts the robot at rest where it stands with hinge angles `q`.
+fn hold_at(world: &mut PhysicsWorld, robot: &RobotHandles, q: &[f32]) {
+    let pose = *world.bodies[robot.root].position();
+    robot.set_state(
+        &mut world.bodies,
+        &mut world.multibody_joints,
+        pose,
+        Vector::ZERO,
+        Vector::ZERO,
+        q,
+        &vec![0.0; q.len()],
+    );
+}
+
 fn close(actual: f32, expected: f32, relative: f32) -> bool {
     (actual - expected).abs() <= relative * expected.abs().max(1e-12)
 }
@@ -268,16 +282,7 @@ fn positive_ankle_1_bends_shin_1_down() {
     let (mut world, robot) = ant_world();
     let mut q = [0.0; 8];
     q[1] = FRAC_PI_6; // ankle_1 = +30°
-    let pose = *world.bodies[robot.root].position();
-    robot.set_state(
-        &mut world.bodies,
-        &mut world.multibody_joints,
-        pose,
-        Vector::ZERO,
-        Vector::ZERO,
-        &q,
-        &[0.0; 8],
-    );
+    hold_at(&mut world, &robot, &q);
     // Shin 1 (0.565685 long) turns 30° about (−1, 1, 0)/√2 from the ankle at (0.4, 0.4, 0).
     let run = 0.4 * 2f32.sqrt() * FRAC_PI_6.cos() * FRAC_1_SQRT_2;
     let drop = 0.4 * 2f32.sqrt() * FRAC_PI_6.sin();
@@ -378,16 +383,7 @@ fn hip_torque_gives_the_joint_space_acceleration() {
             }
         }
     }
-    let pose = *world.bodies[robot.root].position();
-    robot.set_state(
-        &mut world.bodies,
-        &mut world.multibody_joints,
-        pose,
-        Vector::ZERO,
-        Vector::ZERO,
-        &q,
-        &[0.0; 8],
-    );
+    hold_at(&mut world, &robot, &q);
     let mut u = [0.0; 8];
     u[2] = 1.0; // action 2 is hip_1
     robot.apply_joint_torques(&mut world.bodies, &u);
@@ -419,16 +415,7 @@ fn joint_space_mass_matrix_diagonal_matches_mujoco_at_qpos0() {
     let mut model = ant::model().expect("ant model");
     model.joints.iter_mut().for_each(|j| j.limits = None);
     let (mut world, robot) = world_with(&model, &ant::insert_options());
-    let pose = *world.bodies[robot.root].position();
-    robot.set_state(
-        &mut world.bodies,
-        &mut world.multibody_joints,
-        pose,
-        Vector::ZERO,
-        Vector::ZERO,
-        &[0.0; 8],
-        &[0.0; 8],
-    );
+    hold_at(&mut world, &robot, &[0.0; 8]);
     // The step assembles the augmented mass M + dt·damping at the pose it starts from.
     world.step();
     let mb = multibody(&world, &robot);
