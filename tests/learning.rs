@@ -321,7 +321,13 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
         LabelScheme::Corridor,
         1_500_000,
     );
-    let (_, rec) = train(config.clone(), &dir);
+    // This shows the lifelong loop, not transfer: the from-scratch control (tasks 2 and 3
+    // alone, same seed and settings) took 67 584 and 59 392 steps where this run took
+    // 98 304 and 49 152 (measured 2026-12-16, before `min_window`). The point mass learns a maze in
+    // a few iterations, so what the kept subpolicies save is about what RESET (a new
+    // gating controller, value baseline and normalizer) costs; the results' point 10-Maze
+    // table agrees (MPHRL / PPO total 0.97). Transfer is to be shown on the ant.
+    let (_, rec) = train(config, &dir);
     let steps: Vec<u64> = rec.tasks.iter().map(|t| t.timesteps).collect();
     assert!(rec.tasks.iter().all(|t| t.solved), "{:?}", rec.tasks);
     assert!(
@@ -329,21 +335,6 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
         "timesteps per task {steps:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
-    // The control: tasks 2 and 3 learned from scratch (fresh subpolicies), same seed.
-    let scratch_steps: Vec<u64> = (1..3)
-        .map(|k| {
-            let mut alone = config.clone();
-            let EnvConfig::PointMaze { tasks, .. } = &mut alone.env else {
-                unreachable!()
-            };
-            *tasks = vec![tasks[k].clone()];
-            let dir = scratch(&format!("scratch-{k}"));
-            let (_, rec) = train(alone, &dir);
-            let _ = std::fs::remove_dir_all(&dir);
-            rec.tasks[0].timesteps
-        })
-        .collect();
-    eprintln!("lifelong {steps:?}, from scratch {scratch_steps:?}");
 }
 
 /// Every metrics column but the wall-clock speed.
