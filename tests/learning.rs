@@ -868,6 +868,7 @@ fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
     let learned = Learned::load(&dir.join("primitives.json"), 10, 2).unwrap();
     assert_eq!(learned.nets.len(), 4);
     assert_eq!(run.agent().learned_primitives.as_ref(), Some(&learned));
+    drop(run);
     // The stored configuration is the one given; resuming the finished run works.
     let resumed = Run::resume(config, &dir).unwrap();
     assert_eq!(resumed.agent().learned_primitives.as_ref(), Some(&learned));
