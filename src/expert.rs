@@ -11,7 +11,7 @@
 use std::f32::consts::PI;
 
 use crate::env::pick_place::{Drop, PickPlace, PickPlaceConfig, PickPlaceTask};
-use crate::env::stacker::{target_position, Stacker, BOX_HALF, BOX_MASS};
+use crate::env::stacker::{Stacker, BOX_HALF, BOX_MASS};
 use crate::env::stage::Stage;
 use crate::env::{Env, Step};
 use crate::robot::stacker::{GRASP_SITE, LINK_LENGTHS, ROOT_POSITION};
@@ -276,7 +276,7 @@ impl Expert {
     /// The next phase and its goal once the current one is finished, for drop `drop`.
     fn next(&mut self, env: &PickPlace, drop: Drop) {
         let b = env.stacker().box_position(drop.box_index);
-        let t = target_position(drop.slot, drop.level);
+        let t = env.target(drop);
         let g = env.stacker().grasp_site();
         let (phase, goal) = match self.phase {
             Phase::Home | Phase::Retreat => (Phase::ToBox, [b[0], TRAVEL_HEIGHT]),

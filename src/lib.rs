@@ -22,6 +22,7 @@
 
 pub mod bench;
 pub mod env;
+pub mod evaluation;
 pub mod experiment;
 pub mod expert;
 pub mod io;

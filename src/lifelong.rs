@@ -17,6 +17,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::env::{ActorState, Env, VecEnv};
+use crate::evaluation::{evaluate, release_success_rate, Evaluation};
 use crate::experiment::config::{ConfigError, Task, TaskError, TrainConfig};
 use crate::experiment::primitives::{learn_corridor_primitives, LearnError};
 use crate::io::write_atomic;
@@ -135,6 +136,10 @@ pub struct IterationRecord {
     /// Environment steps per second of wall time in this iteration (the only column that
     /// depends on the machine).
     pub steps_per_second: f64,
+    /// Release attempts that ended in the iteration's rollout: failed, successful.
+    pub releases: [usize; 2],
+    /// The evaluation from the standard start, on the iterations where one ran.
+    pub evaluation: Option<Evaluation>,
 }
 
 /// What watches a run (a progress bar, a log).
@@ -369,6 +374,10 @@ impl Run {
             } else {
                 s.window.iter().sum::<f32>() / s.window.len() as f32
             };
+            // Timed before the evaluation: the column is the training's speed.
+            let (elapsed, iteration) = (t0.elapsed(), s.iteration);
+            let evaluation = self.evaluation(iteration);
+            let s = &self.state;
             let record = IterationRecord {
                 task: s.task,
                 iteration: s.iteration,
@@ -376,7 +385,9 @@ impl Run {
                 task_timesteps: s.task_timesteps,
                 moving_success_rate: moving,
                 stats,
-                steps_per_second: steps as f64 / t0.elapsed().as_secs_f64(),
+                steps_per_second: steps as f64 / elapsed.as_secs_f64(),
+                releases: rollout.releases,
+                evaluation,
             };
             self.append_metrics(&record)?;
             let info = RunInfo {
@@ -418,6 +429,23 @@ impl Run {
             self.write_checkpoint()?;
         }
         Ok(true)
+    }
+
+    /// The evaluation due after the run's `iteration`-th iteration, if any: the current
+    /// task from its standard start, on seeds fixed per run and task.
+    fn evaluation(&self, iteration: u64) -> Option<Evaluation> {
+        let c = &self.config.evaluation;
+        (c.every > 0 && iteration % c.every == 0).then(|| {
+            let task = self.state.task;
+            let seed = self.config.seed ^ 0xE7A1_0000_0000_0001u64.wrapping_mul(task as u64 + 1);
+            evaluate(
+                &self.agent,
+                &self.config.env,
+                &self.tasks[task],
+                c.episodes,
+                seed,
+            )
+        })
     }
 
     /// RESET (and the ablations) at the start of a task after the first.
@@ -490,7 +518,18 @@ impl Run {
             s.gating_accuracy.to_string(),
             s.lr_mult.to_string(),
             format!("{:.1}", r.steps_per_second),
+            (r.releases[0] + r.releases[1]).to_string(),
+            release_success_rate(r.releases).to_string(),
         ];
+        let e = r.evaluation.as_ref();
+        let eval = |f: fn(&Evaluation) -> String| e.map_or(String::new(), f);
+        let row = row.into_iter().chain([
+            eval(|e| e.success_rate.to_string()),
+            eval(|e| e.mean_return.to_string()),
+            eval(|e| (e.releases[0] + e.releases[1]).to_string()),
+            eval(|e| release_success_rate(e.releases).to_string()),
+        ]);
+        let row: Vec<String> = row.collect();
         let mut f = std::fs::OpenOptions::new()
             .append(true)
             .open(&path)
@@ -521,7 +560,7 @@ impl Run {
 }
 
 /// Column names of `metrics.csv`.
-pub const METRICS_HEADER: [&str; 18] = [
+pub const METRICS_HEADER: [&str; 24] = [
     "task",
     "iteration",
     "timesteps",
@@ -540,6 +579,12 @@ pub const METRICS_HEADER: [&str; 18] = [
     "gating_accuracy",
     "lr_mult",
     "steps_per_second",
+    "releases",
+    "release_success_rate",
+    "eval_success_rate",
+    "eval_mean_return",
+    "eval_releases",
+    "eval_release_success_rate",
 ];
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint, RunError> {

@@ -235,6 +235,7 @@ fn point_config(
             task_budget: budget,
             ..LifelongConfig::default()
         },
+        evaluation: Default::default(),
     }
 }
 

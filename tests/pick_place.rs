@@ -6,7 +6,8 @@ use mphrl::env::pick_place::{check_action, TASKS};
 use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
 use mphrl::env::stage::{potential, Stage};
 use mphrl::env::{
-    Env, Failure, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask, VecEnv,
+    Env, Failure, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask,
+    StartDrop, VecEnv,
 };
 use mphrl::expert::{gravity_torques, run_expert, JointPd};
 use mphrl::robot::{self, stacker};
@@ -430,7 +431,14 @@ fn pick_place_configs_and_presets_train() {
     let mut config = mphrl.clone();
     config.env = mphrl::experiment::config::EnvConfig::PickPlace {
         tasks: vec!["task-0".into(), "task-1".into()],
-        config: config_with_short_horizon(),
+        config: PickPlaceConfig {
+            start_drop: StartDrop::Uniform,
+            ..config_with_short_horizon()
+        },
+    };
+    config.evaluation = mphrl::evaluation::EvaluationConfig {
+        every: 2,
+        episodes: 1,
     };
     config.threads = Some(2);
     config.agent.ppo.actors = 2;
@@ -443,6 +451,16 @@ fn pick_place_configs_and_presets_train() {
     let finished = run.train(Some(256), &mut count).unwrap();
     assert!(!finished && count.0 == 2, "{} iterations", count.0);
     assert_eq!(run.tasks().len(), 2);
+    // metrics.csv: the evaluation from the first drop every 2nd iteration, at the end.
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0], mphrl::lifelong::METRICS_HEADER);
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+    let (success, ret) = (col("eval_success_rate"), col("eval_mean_return"));
+    assert_eq!(rows.len(), 3);
+    assert!(rows[1][success].is_empty() && rows[1][ret].is_empty());
+    assert_eq!(rows[2][success], "0", "100 steps do not finish a task");
+    assert!(rows[2][ret].parse::<f32>().unwrap().is_finite());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -450,5 +468,146 @@ fn config_with_short_horizon() -> PickPlaceConfig {
     PickPlaceConfig {
         horizon: 100,
         ..config()
+    }
+}
+
+/// A configuration whose episodes all start at drop `k`.
+fn start_at(k: usize) -> PickPlaceConfig {
+    let mut w = vec![0.0; 3];
+    w[k] = 1.0;
+    PickPlaceConfig {
+        start_drop: StartDrop::Weights(w),
+        ..config()
+    }
+}
+
+#[test]
+fn a_mid_sequence_start_rests_the_earlier_boxes_at_their_targets() {
+    for task in PickPlaceTask::all() {
+        let drops = task.drops();
+        for k in 1..drops.len() {
+            let mut env = PickPlace::new(task, start_at(k));
+            let mut obs = vec![0.0; env.observation_dim()];
+            env.reset(3, &mut obs);
+            let name = format!("{} from drop {k}", task.name());
+            assert_eq!(env.drops_done(), k, "{name}");
+            assert_eq!(env.current_drop(), Some(drops[k]), "{name}");
+            assert_eq!(env.stage(), Some(Stage::ReachAbove), "{name}");
+            // Each box moved before drop k rests at its last drop's target.
+            let placed: Vec<(usize, [f32; 2])> = (0..2)
+                .filter_map(|b| {
+                    let d = drops[..k].iter().rev().find(|d| d.box_index == b)?;
+                    Some((b, target_position(d.slot, d.level)))
+                })
+                .collect();
+            let at_start: Vec<[f32; 2]> = placed
+                .iter()
+                .map(|&(b, _)| env.stacker().box_position(b))
+                .collect();
+            for (&(b, t), p) in placed.iter().zip(&at_start) {
+                assert!(
+                    (p[0] - t[0]).abs() < 1e-3 && (p[1] - t[1]).abs() < 1e-3,
+                    "{name}: box {b} at {p:?}, target {t:?}"
+                );
+            }
+            // ... and stays there for 1 s with the arm held upright.
+            hold_upright(env.stacker_mut(), 100);
+            for (&(b, _), p) in placed.iter().zip(&at_start) {
+                let q = env.stacker().box_position(b);
+                let drift = (q[0] - p[0]).hypot(q[1] - p[1]);
+                assert!(drift < 5e-4, "{name}: box {b} drifted {drift} m");
+            }
+            env.update_progress();
+            assert_eq!(env.drops_done(), k, "{name}");
+        }
+    }
+}
+
+#[test]
+fn start_drops_are_drawn_from_their_own_stream() {
+    let task = PickPlaceTask::new(1).unwrap();
+    let uniform = PickPlaceConfig {
+        start_drop: StartDrop::Uniform,
+        ..config()
+    };
+    let mut first = PickPlace::new(task, config());
+    let mut env = PickPlace::new(task, uniform);
+    let mut obs = vec![0.0; env.observation_dim()];
+    let mut seen = [0usize; 3];
+    for seed in 0..60 {
+        first.reset(seed, &mut obs);
+        env.reset(seed, &mut obs);
+        assert_eq!(first.drops_done(), 0);
+        seen[env.drops_done()] += 1;
+        // The arm's reset noise does not depend on the start (the mid-sequence start puts
+        // the arm back after settling, up to rounding).
+        let (a, b) = (first.stacker().state().q, env.stacker().state().q);
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-5),
+            "{a:?} {b:?}"
+        );
+    }
+    assert!(seen.iter().all(|&n| n >= 10), "{seen:?}");
+}
+
+#[test]
+fn the_expert_solves_every_task_from_every_start_drop() {
+    for task in PickPlaceTask::all() {
+        for k in 1..task.drops().len() {
+            for seed in 0..2 {
+                let mut releases = Vec::new();
+                let run = run_expert(task, &start_at(k), seed, |_, _, step| {
+                    releases.extend(step.info.release);
+                });
+                let name = format!("{} from drop {k} seed {seed}", task.name());
+                assert!(run.success, "{name}: {run:?}");
+                assert_eq!(run.stages[0], (k, Stage::ReachAbove), "{name}");
+                // One successful release per remaining drop, none failed.
+                assert_eq!(releases, vec![true; task.drops().len() - k], "{name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_start_drops_are_errors_naming_the_file_and_key() {
+    use mphrl::experiment::config::TrainConfig;
+    let toml = |tasks: &str, start: &str| {
+        format!(
+            "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [{tasks}]\n[env.config]\nstart_drop = {start}\n"
+        )
+    };
+    let all = "\"task-0\", \"task-1\"";
+    let err = |tasks: &str, start: &str| {
+        TrainConfig::from_toml_str(&toml(tasks, start), "pp.toml")
+            .unwrap_err()
+            .to_string()
+    };
+    for (tasks, start, says) in [
+        (all, "\"middle\"", "unknown value `middle`"),
+        (all, "3", "\"first\", \"uniform\" or a list of weights"),
+        (
+            all,
+            "[1.0, 1.0]",
+            "env.config.start_drop: 2 weights, expected 3",
+        ),
+        (all, "[1.0, -1.0, 1.0]", "weight 1 is -1"),
+        (all, "[0.0, 0.0, 0.0]", "are all zero"),
+        (
+            all,
+            "[0.0, 0.0, 1.0]",
+            "first 2 drops (of task-0) are all zero",
+        ),
+        ("\"task-0\"", "[1.0, 1.0, 1.0]", "3 weights, expected 2"),
+    ] {
+        let e = err(tasks, start);
+        assert!(e.starts_with("pp.toml: "), "{e}");
+        assert!(e.contains("start_drop"), "{e}");
+        assert!(e.contains(says), "{start}: {e}");
+    }
+    for ok in ["\"first\"", "\"uniform\"", "[1.0, 0.0, 2.0]"] {
+        let c = TrainConfig::from_toml_str(&toml(all, ok), "pp.toml").unwrap();
+        // It round-trips through the run directory's config.toml.
+        assert_eq!(TrainConfig::from_toml_str(&c.to_toml(), "c").unwrap(), c);
     }
 }

@@ -269,6 +269,7 @@ impl Env for AntMaze {
                 velocity: s.linvel.into(),
                 path_distance: distance,
                 reward_terms: [progress, control, contact, termination],
+                release: None,
             },
         }
     }

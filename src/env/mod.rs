@@ -8,12 +8,14 @@ pub mod pick_place;
 pub mod point_maze;
 pub mod stacker;
 pub mod stage;
+pub mod start_drop;
 pub mod trot;
 pub mod vec_env;
 
 pub use ant_maze::{AntMaze, AntMazeConfig};
 pub use pick_place::{PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask};
 pub use point_maze::{PointMaze, PointMazeConfig};
+pub use start_drop::{StartDrop, StartDropError};
 pub use trot::Trot;
 pub use vec_env::{Actor, ActorState, ActorStep, EpisodeSummary, VecEnv};
 
@@ -227,6 +229,9 @@ pub struct Info {
     pub path_distance: f32,
     /// The reward's terms, named by [`Env::reward_terms`]; they sum to the reward.
     pub reward_terms: [f32; MAX_REWARD_TERMS],
+    /// Set at a step that ended a release attempt (pick-and-place): `Some(true)` when the
+    /// drop completed, `Some(false)` when it failed; `None` otherwise and in the mazes.
+    pub release: Option<bool>,
 }
 
 /// The outcome of one environment step.

@@ -28,8 +28,14 @@
 //! The one reward term is `potential`.
 //!
 //! [`Info`] here: `position` is the grasp site (x, 0, z) (m), `velocity` the current box's
-//! velocity (vx, 0, vz) (m/s) and `path_distance` the stage potential after the step (0 at
-//! success).
+//! velocity (vx, 0, vz) (m/s), `path_distance` the stage potential after the step (0 at
+//! success) and `release` marks the end of a drop stage: `Some(true)` when the drop
+//! completed, `Some(false)` when the drop stage fell back to one without the box in hand
+//! (reach-above, lower-to or grasp: the box was let go off its target).
+//!
+//! Episodes start at the drop [`PickPlaceConfig::start_drop`] draws (the authors'
+//! `random_index`, [`super::start_drop`]); the boxes of the drops before it are placed at
+//! those drops' targets and settled.
 //!
 //! Physics timing ([`PickPlaceConfig::default`]): 0.005 s × 2 physics steps per 0.01 s
 //! control step, 4 solver iterations, contact softness 100 Hz / damping ratio 1, no
@@ -38,8 +44,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::stacker::{target_position, Stacker, NUM_BOXES};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::stacker::{target_position, Stacker, BOX_HALF, NUM_BOXES};
 use super::stage::{potential, Geometry, Stage, StageOutcome, NUM_STAGES};
+use super::start_drop::StartDrop;
 use super::{layout, Env, EnvStateError, Failure, Info, LabelScheme, Labels, ObsRange, Step};
 use crate::sim::SimConfig;
 
@@ -145,6 +155,15 @@ pub struct PickPlaceConfig {
     pub joint_noise: f32,
     /// Reset noise on each box's start x: U(±box_noise) (m).
     pub box_noise: f32,
+    /// The drop episodes start at (the authors' `random_index`): `"first"`, `"uniform"`
+    /// or weights per drop index.
+    pub start_drop: StartDrop,
+    /// Control steps a mid-sequence start lets its placed boxes settle (the arm is put
+    /// back afterwards).
+    pub settle_steps: usize,
+    /// Level-1 targets over the other box's actual x instead of the slot's (a departure
+    /// from the authors: see [`PickPlace::target`]).
+    pub level1_over_box: bool,
 }
 
 impl Default for PickPlaceConfig {
@@ -161,6 +180,9 @@ impl Default for PickPlaceConfig {
             },
             joint_noise: 0.05,
             box_noise: 0.01,
+            start_drop: StartDrop::First,
+            settle_steps: 10,
+            level1_over_box: false,
         }
     }
 }
@@ -272,8 +294,44 @@ impl PickPlace {
             grasp: self.stacker.grasp_site(),
             tips: self.stacker.tip_positions(),
             box_position: self.stacker.box_position(drop.box_index),
-            target: target_position(drop.slot, drop.level),
+            target: self.target(drop),
         }
+    }
+
+    /// The target of `drop` now (m): [`target_position`] of its slot and level, or, for a
+    /// level-1 drop with [`PickPlaceConfig::level1_over_box`], over the other box's actual
+    /// x (within 1.5 box sizes of the slot, the tolerance its own drop was accepted with).
+    pub fn target(&self, drop: Drop) -> [f32; 2] {
+        let t = target_position(drop.slot, drop.level);
+        if drop.level == 0 || !self.config.level1_over_box {
+            return t;
+        }
+        let x = self.stacker.box_position(1 - drop.box_index)[0];
+        let tolerance = 1.5 * BOX_HALF;
+        [x.clamp(t[0] - tolerance, t[0] + tolerance), t[1]]
+    }
+
+    /// Starts the task at drop `start` (clamped to the last drop): the boxes of the drops
+    /// before it are placed at those drops' targets and settled, the arm keeps its pose,
+    /// and the step counter restarts.
+    pub fn start_at(&mut self, start: usize) {
+        let drops = self.task.drops();
+        let start = start.min(drops.len() - 1);
+        if start > 0 {
+            let mut positions: [[f32; 2]; NUM_BOXES] =
+                std::array::from_fn(|b| self.stacker.box_position(b));
+            for d in &drops[..start] {
+                positions[d.box_index] = target_position(d.slot, d.level);
+            }
+            self.stacker
+                .place_boxes(&positions, self.config.settle_steps);
+        }
+        self.progress = Progress {
+            next: start,
+            stage: 0,
+        };
+        self.steps = 0;
+        self.update_progress();
     }
 
     /// Recomputes the stage from the geometry, completing drops (possibly several) whose
@@ -299,9 +357,7 @@ impl PickPlace {
         self.task.drops()[self.progress.next..]
             .iter()
             .find(|d| d.box_index == b)
-            .map_or(self.stacker.box_position(b), |d| {
-                target_position(d.slot, d.level)
-            })
+            .map_or(self.stacker.box_position(b), |d| self.target(*d))
     }
 
     fn observe(&self, obs: &mut [f32]) {
@@ -417,9 +473,16 @@ impl Env for PickPlace {
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         let c = &self.config;
         self.stacker.reset(seed, c.joint_noise, c.box_noise);
-        self.progress = Progress { next: 0, stage: 0 };
-        self.steps = 0;
-        self.update_progress();
+        // Its own stream of the seed, so the reset noise is the same for every start.
+        let start = match c.start_drop {
+            StartDrop::First => 0,
+            ref start => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(1);
+                start.sample(self.task.drops().len(), &mut rng)
+            }
+        };
+        self.start_at(start);
         self.observe(obs);
     }
 
@@ -454,9 +517,18 @@ impl Env for PickPlace {
             );
             return fail(obs);
         }
-        let before = self.potential;
+        let (before, was) = (self.potential, self.progress.clone());
         self.update_progress();
         let reward = before - self.potential;
+        let release = if was.stage != Stage::Drop.index() {
+            None
+        } else if self.progress.next > was.next {
+            Some(true)
+        } else if self.progress.stage < Stage::PickUp.index() {
+            Some(false)
+        } else {
+            None
+        };
         let success = self.current_drop().is_none();
         self.observe(obs);
         let g = self.stacker.grasp_site();
@@ -475,6 +547,7 @@ impl Env for PickPlace {
                 velocity: [v[0], 0.0, v[1]],
                 path_distance: self.potential,
                 reward_terms: [reward, 0.0, 0.0, 0.0],
+                release,
             },
         }
     }

@@ -252,6 +252,7 @@ impl Env for PointMaze {
                 velocity: [self.vel[0], self.vel[1], 0.0],
                 path_distance: distance,
                 reward_terms: [progress, control, 0.0, 0.0],
+                release: None,
             },
         }
     }

@@ -208,6 +208,29 @@ impl Stacker {
         self.set_state(&state);
     }
 
+    /// Teleports the boxes to `positions` (`[x, z]`, m; upright, at rest), lets the world
+    /// settle for `settle_steps` control steps with no torque, then puts the arm back in
+    /// the joint state it had (the boxes keep their settled state). Used to start an
+    /// episode with boxes already resting at targets.
+    pub fn place_boxes(&mut self, positions: &[[f32; 2]; NUM_BOXES], settle_steps: usize) {
+        let mut state = self.state();
+        let arm = (state.q, state.qd);
+        for (b, &p) in state.boxes.iter_mut().zip(positions) {
+            *b = BoxState {
+                position: p,
+                ..BoxState::default()
+            };
+        }
+        self.set_state(&state);
+        for _ in 0..settle_steps {
+            self.step(&[0.0; 5]);
+        }
+        let mut settled = self.state();
+        (settled.q, settled.qd) = arm;
+        self.set_state(&settled);
+        self.touch = [0.0; 5];
+    }
+
     /// Teleports the world to `state`; the finger is set to the thumb's angle (the
     /// coupling), whatever `state.q` holds for it.
     pub fn set_state(&mut self, state: &StackerState) {

@@ -257,4 +257,42 @@ mod tests {
         assert!((potential(&g, Stage::ReachAbove, 2) - (0.9 + 60.0 + 140.0)).abs() < 1e-4);
         assert!((potential(&g, Stage::Drop, 0) - (g.stage_cost(Stage::Drop) + 10.0)).abs() < 1e-5);
     }
+
+    /// The last drop of a two-drop task, seen from its drop stage: what hovering, finishing
+    /// and a failed release are worth, and the release success rate at which letting go
+    /// pays (issue 12: hovering is a local optimum of this reward).
+    #[test]
+    fn reward_endpoints_of_the_last_drop() {
+        let bs = BOX_HALF;
+        let t = [-0.11, 3.0 * bs];
+        // Hovering: the box held 1 bs above its target, fingers closed on it (surface gap
+        // one box width), the grasp site 0.03 m above the box centre.
+        let held = [t[0], t[1] + bs];
+        let hold_gap = 2.0 * bs + 2.0 * TIP_RADIUS;
+        let hover = geometry([t[0], held[1] + 0.03], hold_gap, held, t);
+        assert_eq!(hover.stage(), StageOutcome::In(Stage::Drop));
+        let hover_potential = potential(&hover, Stage::Drop, 0);
+        let expected = STAGE_WEIGHT + 5.0 - 20.0 * 2.0 * bs - 2.0 * 0.03;
+        assert!(
+            (hover_potential - expected).abs() < 1e-5,
+            "{hover_potential}"
+        );
+        assert!((hover_potential - 14.06).abs() < 1e-3);
+        // Finishing: the potential is 0, so a hovering episode gives up `hover_potential`.
+        let finish_gain = hover_potential;
+        // A failed release: the box slid off onto the table beside the slot and the hand,
+        // open, is 0.05 m from the point 4 bs above it: back to reach-above.
+        let fallen = [t[0] + 2.0 * bs, bs];
+        let g = [fallen[0], fallen[1] + 4.0 * bs + 0.05];
+        let failed = geometry(g, 0.097, fallen, t);
+        assert_eq!(failed.stage(), StageOutcome::In(Stage::ReachAbove));
+        let failed_potential = potential(&failed, Stage::ReachAbove, 0);
+        let stages = STAGE_WEIGHT * NUM_STAGES as f32;
+        assert!((failed_potential - (stages + 10.0 * 0.05)).abs() < 1e-4);
+        let release_loss = failed_potential - hover_potential;
+        assert!((release_loss - 46.44).abs() < 1e-2, "{release_loss}");
+        // Letting go beats hovering only if p · gain > (1 − p) · loss.
+        let break_even = release_loss / (release_loss + finish_gain);
+        assert!((break_even - 0.7676).abs() < 1e-3, "{break_even}");
+    }
 }

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::{
     AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
-    PointMazeConfig,
+    PointMazeConfig, StartDrop,
 };
+use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::maze::{Maze, MazeError};
 use crate::mphrl::AgentConfig;
@@ -107,6 +108,17 @@ impl EnvConfig {
         }
     }
 
+    /// The same environment with every episode from the task's standard start: for
+    /// pick-and-place `start_drop = "first"` (what an evaluation of the full sequence
+    /// uses); the mazes are unchanged.
+    pub fn standard_start(&self) -> EnvConfig {
+        let mut c = self.clone();
+        if let EnvConfig::PickPlace { config, .. } = &mut c {
+            config.start_drop = StartDrop::First;
+        }
+        c
+    }
+
     /// One environment of `task` (a task of another kind than the environment's is a
     /// programming error: [`EnvConfig::load_tasks`] makes the right kind).
     pub fn build(&self, task: &Task) -> Box<dyn Env> {
@@ -145,6 +157,9 @@ pub struct TrainConfig {
     /// The lifelong schedule.
     #[serde(default)]
     pub lifelong: LifelongConfig,
+    /// Evaluation from the standard start beside training (columns of `metrics.csv`).
+    #[serde(default)]
+    pub evaluation: EvaluationConfig,
 }
 
 /// A configuration file that cannot be used.
@@ -220,11 +235,16 @@ impl TrainConfig {
         if self.env.num_tasks() == 0 {
             return bad("env.tasks: expected at least one task".into());
         }
-        if let EnvConfig::PickPlace { tasks, .. } = &self.env {
+        if let EnvConfig::PickPlace { tasks, config } = &self.env {
+            let mut drops = Vec::new();
             for name in tasks {
-                if let Err(e) = PickPlaceTask::from_name(name) {
-                    return bad(format!("env.tasks: {e}"));
+                match PickPlaceTask::from_name(name) {
+                    Ok(t) => drops.push((t.name(), t.drops().len())),
+                    Err(e) => return bad(format!("env.tasks: {e}")),
                 }
+            }
+            if let Err(e) = config.start_drop.check(&drops) {
+                return bad(format!("env.config.{e}"));
             }
         }
         if p.actors == 0 || p.steps_per_actor == 0 || p.epochs == 0 || p.minibatch_per_actor == 0 {

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
 use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig};
+use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
 use crate::mphrl::{AgentConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig};
@@ -151,6 +152,7 @@ fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -
             task_budget: budget,
             ..LifelongConfig::default()
         },
+        evaluation: EvaluationConfig::default(),
     }
 }
 
@@ -224,6 +226,12 @@ fn pick_place(method: Method) -> TrainConfig {
             task_budget: 30_000_000,
             success_threshold: 0.75,
             ..LifelongConfig::default()
+        },
+        // The full sequence from the first drop, 8 episodes every 5 iterations (≈ 7 % of
+        // the training steps).
+        evaluation: EvaluationConfig {
+            every: 5,
+            episodes: 8,
         },
     }
 }

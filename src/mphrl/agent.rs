@@ -208,6 +208,7 @@ struct ActorSlot<'a> {
     last_obs: &'a mut [f32],
     rng: &'a mut ChaCha8Rng,
     episodes: Vec<EpisodeSummary>,
+    releases: [usize; 2],
 }
 
 /// Stream numbers of the purposes (actors use `ACT + actor`).
@@ -426,6 +427,7 @@ impl Agent {
             terminated: vec![false; m],
             truncated: vec![false; m],
             last_obs: DMatrix::zeros(d, n),
+            releases: [0; 2],
         };
         let mut slots: Vec<ActorSlot<'_>> = r
             .obs
@@ -457,6 +459,7 @@ impl Agent {
                     last_obs,
                     rng,
                     episodes: Vec::new(),
+                    releases: [0; 2],
                 },
             )
             .collect();
@@ -483,6 +486,9 @@ impl Agent {
                 slot.rewards[t] = s.step.reward;
                 slot.terminated[t] = s.step.terminated;
                 slot.truncated[t] = s.step.truncated;
+                if let Some(ok) = s.step.info.release {
+                    slot.releases[usize::from(ok)] += 1;
+                }
                 if let Some(mask) = s.step.info.labels.mask(scheme) {
                     slot.labels[t * kl..(t + 1) * kl].copy_from_slice(mask);
                 }
@@ -497,7 +503,13 @@ impl Agent {
             }
             slot.last_obs.copy_from_slice(actor.observation());
         });
-        let episodes = slots.into_iter().flat_map(|s| s.episodes).collect();
+        let mut episodes = Vec::new();
+        for s in slots {
+            episodes.extend(s.episodes);
+            for (total, n) in r.releases.iter_mut().zip(s.releases) {
+                *total += n;
+            }
+        }
         (r, episodes)
     }
 

@@ -97,6 +97,9 @@ pub struct Rollout {
     pub truncated: Vec<bool>,
     /// Raw observation of each actor after its last step, `obs_dim × N`.
     pub last_obs: DMatrix<f32>,
+    /// Release attempts that ended in the rollout: failed, successful
+    /// ([`crate::env::Info::release`]; zero outside pick-and-place).
+    pub releases: [usize; 2],
 }
 
 impl Rollout {

@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use super::animation::FrameArea;
-use crate::env::stacker::{target_position, BOX_HALF};
+use crate::env::stacker::BOX_HALF;
 use crate::env::PickPlace;
 use crate::sim::{Part, Shape};
 
@@ -153,7 +153,7 @@ impl ArmFrame {
     pub fn of(env: &PickPlace, caption: String) -> Self {
         Self {
             parts: crate::sim::scene(env.stacker().world()),
-            target: env.current_drop().map(|d| target_position(d.slot, d.level)),
+            target: env.current_drop().map(|d| env.target(d)),
             caption,
         }
     }

@@ -7,12 +7,11 @@ use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 use super::maze::{draw_maze_on, maze_figure_size, MazeChart};
 use super::{render, series_color, write_gif, Figure, RenderError};
 use crate::env::Env;
+use crate::evaluation::run_episode;
 use crate::maze::Maze;
 use crate::mphrl::Agent;
 use crate::sim::Shape;
@@ -74,35 +73,28 @@ pub fn record_episode<E: Env + ?Sized>(
     frame_every: Option<usize>,
     mut on_frame: impl FnMut(&E, &TraceStep),
 ) -> EpisodeTrace {
-    let acting = agent.acting();
-    let mut scratch = acting.scratch();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut obs = vec![0.0; env.observation_dim()];
-    let mut action = vec![0.0; env.action_dim()];
-    env.reset(seed, &mut obs);
-    let start = env.shapes().first().map_or([0.0; 3], shape_center);
+    let mut start = [0.0; 3];
     let mut steps = Vec::new();
-    let mut success = false;
-    for t in 0..env.horizon() {
-        let k = acting.act(&obs, || env.labels(), &mut scratch, &mut rng, &mut action);
-        let step = env.step(&action, &mut obs);
-        let end = step.terminated || step.truncated || t + 1 == env.horizon();
-        let frame = frame_every.is_some_and(|n| t % n.max(1) == 0 || end);
-        let record = TraceStep {
-            position: step.info.position,
-            subpolicy: k,
-            reward: step.reward,
-            shapes: frame.then(|| env.shapes()),
-        };
-        if frame {
-            on_frame(env, &record);
-        }
-        steps.push(record);
-        if end {
-            success = step.info.success;
-            break;
-        }
-    }
+    let success = run_episode(
+        agent,
+        env,
+        seed,
+        |env| start = env.shapes().first().map_or([0.0; 3], shape_center),
+        |env, step, k, end| {
+            let t = steps.len();
+            let frame = frame_every.is_some_and(|n| t % n.max(1) == 0 || end);
+            let record = TraceStep {
+                position: step.info.position,
+                subpolicy: k,
+                reward: step.reward,
+                shapes: frame.then(|| env.shapes()),
+            };
+            if frame {
+                on_frame(env, &record);
+            }
+            steps.push(record);
+        },
+    );
     EpisodeTrace {
         start,
         steps,
