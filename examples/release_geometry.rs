@@ -22,12 +22,12 @@ fn main() {
             ..PickPlaceConfig::default()
         };
         println!("level1_over_box = {over_box}");
-        println!("| δ (cm) | successful releases | failed releases | solved |");
-        println!("| --- | --- | --- | --- |");
+        println!("| δ (cm) | successful releases | failed releases | solved | solved without a successful release | largest final tilt of box 1 (°) |");
+        println!("| --- | --- | --- | --- | --- | --- |");
         let mut all = [0usize; 2];
         for &dx in &offsets_cm {
             let mut n = [0usize; 2];
-            let mut solved = 0;
+            let (mut solved, mut unreleased, mut tilt) = (0, 0, 0.0f32);
             for seed in seeds.clone() {
                 let mut env = PickPlace::new(task, config.clone());
                 let mut obs = vec![0.0; env.observation_dim()];
@@ -37,14 +37,19 @@ fn main() {
                 env.stacker_mut().set_state(&s);
                 env.update_progress();
                 let mut expert = Expert::new(&env);
+                let mut released = false;
                 for _ in 0..env.horizon() {
                     let action = expert.act(&env);
                     let step = env.step(&action, &mut obs);
                     if let Some(ok) = step.info.release {
                         n[usize::from(ok)] += 1;
+                        released |= ok;
                     }
                     if step.terminated || step.truncated {
                         solved += usize::from(step.info.success);
+                        unreleased += usize::from(step.info.success && !released);
+                        let angle = env.stacker().state().boxes[1].angle;
+                        tilt = tilt.max(angle.to_degrees().abs());
                         break;
                     }
                 }
@@ -52,7 +57,7 @@ fn main() {
             all[0] += n[0];
             all[1] += n[1];
             println!(
-                "| {dx:+.1} | {} | {} | {solved}/{} |",
+                "| {dx:+.1} | {} | {} | {solved}/{} | {unreleased} | {tilt:.1} |",
                 n[1],
                 n[0],
                 seeds.end - seeds.start

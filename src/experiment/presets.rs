@@ -219,7 +219,13 @@ fn pick_place(method: Method) -> TrainConfig {
         threads: None,
         env: EnvConfig::PickPlace {
             tasks: (0..8).map(|k| format!("task-{k}")).collect(),
-            config: PickPlaceConfig::default(),
+            // A departure from the authors, measured by `examples/release_geometry.rs`:
+            // over the slot, 64 % of the expert's releases on an offset box succeed; over
+            // the box, 98 %.
+            config: PickPlaceConfig {
+                level1_over_box: true,
+                ..PickPlaceConfig::default()
+            },
         },
         agent,
         lifelong: LifelongConfig {
