@@ -509,7 +509,7 @@ impl Run {
     /// task from its standard start, on seeds fixed per run and task.
     fn evaluation(&self, iteration: u64) -> Option<Evaluation> {
         let c = &self.config.evaluation;
-        (c.every > 0 && iteration % c.every == 0).then(|| {
+        (c.every > 0 && iteration.is_multiple_of(c.every)).then(|| {
             let task = self.state.task;
             let seed = self.config.seed ^ 0xE7A1_0000_0000_0001u64.wrapping_mul(task as u64 + 1);
             evaluate(

@@ -471,13 +471,47 @@ fn config_with_short_horizon() -> PickPlaceConfig {
     }
 }
 
-/// A configuration whose episodes all start at drop `k`.
+/// A configuration whose episodes all start at drop `k`, with the presets' level-1
+/// targets (over the other box).
 fn start_at(k: usize) -> PickPlaceConfig {
     let mut w = vec![0.0; 3];
     w[k] = 1.0;
     PickPlaceConfig {
         start_drop: StartDrop::Weights(w),
+        level1_over_box: true,
         ..config()
+    }
+}
+
+#[test]
+fn level1_targets_follow_the_other_box_within_the_drop_tolerance() {
+    let task = PickPlaceTask::new(0).unwrap();
+    let on_top = task.drops()[1];
+    let slot = target_position(on_top.slot, 1);
+    for (over_box, dx, expected) in [
+        (false, 0.01, slot[0]),
+        (true, 0.01, slot[0] + 0.01),
+        (true, -0.02, slot[0] - 0.02),
+        (true, 0.05, slot[0] + 1.5 * BOX_HALF),
+    ] {
+        let mut env = PickPlace::new(
+            task,
+            PickPlaceConfig {
+                level1_over_box: over_box,
+                ..start_at(1)
+            },
+        );
+        let mut obs = vec![0.0; env.observation_dim()];
+        env.reset(0, &mut obs);
+        let mut s = env.stacker().state();
+        s.boxes[0].position[0] += dx;
+        env.stacker_mut().set_state(&s);
+        let t = env.target(on_top);
+        assert!(
+            (t[0] - expected).abs() < 1e-3 && t[1] == slot[1],
+            "{over_box} {dx}: {t:?}"
+        );
+        assert_eq!(env.geometry(on_top).target, t);
     }
 }
 
