@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
-use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig};
+use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig, StartDrop};
 use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
@@ -222,8 +222,11 @@ fn pick_place(method: Method) -> TrainConfig {
             // A departure from the authors, measured by `examples/release_geometry.rs`:
             // over the slot, 64 % of the expert's releases on an offset box succeed; over
             // the box, 98 %.
+            // Mid-sequence starts as the authors' `random_index` (README: the short runs
+            // showed no cost to the evaluation from the first drop).
             config: PickPlaceConfig {
                 level1_over_box: true,
+                start_drop: StartDrop::Uniform,
                 ..PickPlaceConfig::default()
             },
         },
