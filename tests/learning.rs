@@ -334,10 +334,18 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
 
 /// Every metrics column but the wall-clock speed.
 fn metric_rows(dir: &std::path::Path) -> Vec<String> {
+    let speed = mphrl::lifelong::METRICS_HEADER
+        .iter()
+        .position(|c| *c == "steps_per_second")
+        .unwrap();
     std::fs::read_to_string(dir.join("metrics.csv"))
         .unwrap()
         .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .map(|l| {
+            let mut fields: Vec<&str> = l.split(',').collect();
+            fields.remove(speed);
+            fields.join(",")
+        })
         .collect()
 }
 
