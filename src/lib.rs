@@ -23,6 +23,7 @@
 pub mod bench;
 pub mod check;
 pub mod env;
+pub mod evaluation;
 pub mod experiment;
 pub mod expert;
 pub mod io;

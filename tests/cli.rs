@@ -1,5 +1,7 @@
 //! The `mphrl` command line: exit codes, messages and files.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -249,14 +251,8 @@ fn train_writes_a_run_directory_and_resumes_it() {
         ];
         stdout(&mphrl(&resume));
     }
-    let metrics = |dir: &PathBuf| -> Vec<String> {
-        let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
-        text.lines()
-            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-            .collect()
-    };
-    assert_eq!(metrics(&copy), metrics(&dir));
-    assert_eq!(metrics(&dir).len(), 1 + 5);
+    assert_eq!(common::metric_rows(&copy), common::metric_rows(&dir));
+    assert_eq!(common::metric_rows(&dir).len(), 1 + 5);
     let err = stderr(&mphrl(&[
         "status",
         kept.join("nothing-here").to_str().unwrap(),

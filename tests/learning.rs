@@ -1,6 +1,8 @@
 //! The learning side: gradients against finite differences, GAE, per-sample labels, and
 //! small point-maze runs that must measurably learn, decompose and transfer.
 
+mod common;
+
 use mphrl::env::{LabelScheme, PointMazeConfig};
 use mphrl::experiment::{EnvConfig, TrainConfig};
 use mphrl::lifelong::{IterationRecord, LifelongConfig, Observer, Run, RunInfo, TaskRecord};
@@ -235,6 +237,7 @@ fn point_config(
             task_budget: budget,
             ..LifelongConfig::default()
         },
+        evaluation: Default::default(),
     }
 }
 
@@ -337,15 +340,6 @@ fn in_a_three_task_lifelong_run_later_tasks_take_fewer_steps_than_the_first() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Every metrics column but the wall-clock speed.
-fn metric_rows(dir: &std::path::Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join("metrics.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect()
-}
-
 fn read(path: std::path::PathBuf) -> String {
     std::fs::read_to_string(path).unwrap()
 }
@@ -385,8 +379,8 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
     let mut run = Run::resume(fewer_threads, &parts).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
     drop(run);
-    assert!(metric_rows(&whole).len() > 10);
-    assert_eq!(metric_rows(&whole), metric_rows(&parts));
+    assert!(common::metric_rows(&whole).len() > 10);
+    assert_eq!(common::metric_rows(&whole), common::metric_rows(&parts));
     assert_eq!(read(whole.join("tasks.csv")), read(parts.join("tasks.csv")));
 
     // Another configuration, a torn or foreign checkpoint: clear errors, and the run's
@@ -465,7 +459,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     let mut run = Run::open(config.clone(), &copy, true).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
     drop(run);
-    assert_eq!(metric_rows(&whole), metric_rows(&copy));
+    assert_eq!(common::metric_rows(&whole), common::metric_rows(&copy));
     assert_eq!(read(whole.join("tasks.csv")), read(copy.join("tasks.csv")));
 
     // A checkpoint lost after more iterations: refused, the metrics kept.

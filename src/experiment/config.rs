@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::check::{self, InvalidValue};
 use crate::env::{
     AntMaze, AntMazeConfig, Env, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
-    PointMazeConfig,
+    PointMazeConfig, StartDrop,
 };
+use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::maze::{Maze, MazeError};
 use crate::mphrl::{AgentConfig, PrimitivesConfig};
@@ -120,12 +121,16 @@ impl EnvConfig {
             EnvConfig::PointMaze { config, .. } => config.validate(),
             EnvConfig::AntMaze { config, .. } => config.validate(),
             EnvConfig::PickPlace { tasks, config } => {
+                let mut drops = Vec::new();
                 for name in tasks {
-                    PickPlaceTask::from_name(name).map_err(|_| {
+                    let task = PickPlaceTask::from_name(name).map_err(|_| {
                         InvalidValue::new("tasks", "task names task-0 .. task-7", name)
                     })?;
+                    drops.push((task.name(), task.drops().len()));
                 }
-                config.validate()
+                config
+                    .validate()
+                    .and_then(|()| config.start_drop.check(&drops).map_err(InvalidValue::from))
             }
         };
         config.map_err(|e| e.within("config"))
@@ -143,6 +148,17 @@ impl EnvConfig {
                 .map(|n| Ok(Task::PickPlace(PickPlaceTask::from_name(n)?)))
                 .collect(),
         }
+    }
+
+    /// The same environment with every episode from the task's standard start: for
+    /// pick-and-place `start_drop = "first"` (what an evaluation of the full sequence
+    /// uses); the mazes are unchanged.
+    pub fn standard_start(&self) -> EnvConfig {
+        let mut c = self.clone();
+        if let EnvConfig::PickPlace { config, .. } = &mut c {
+            config.start_drop = StartDrop::First;
+        }
+        c
     }
 
     /// One environment of `task` (a task of another kind than the environment's is a
@@ -183,6 +199,9 @@ pub struct TrainConfig {
     /// The lifelong schedule.
     #[serde(default)]
     pub lifelong: LifelongConfig,
+    /// Evaluation from the standard start beside training (columns of `metrics.csv`).
+    #[serde(default)]
+    pub evaluation: EvaluationConfig,
 }
 
 /// A configuration file that cannot be used.

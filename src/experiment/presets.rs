@@ -6,7 +6,8 @@
 use std::path::PathBuf;
 
 use super::config::{EnvConfig, TrainConfig};
-use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig};
+use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig, StartDrop};
+use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
 use crate::mphrl::{AgentConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig};
@@ -151,6 +152,7 @@ fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -
             task_budget: budget,
             ..LifelongConfig::default()
         },
+        evaluation: EvaluationConfig::default(),
     }
 }
 
@@ -217,13 +219,28 @@ fn pick_place(method: Method) -> TrainConfig {
         threads: None,
         env: EnvConfig::PickPlace {
             tasks: (0..8).map(|k| format!("task-{k}")).collect(),
-            config: PickPlaceConfig::default(),
+            // A departure from the authors, measured by `examples/release_geometry.rs`:
+            // over the slot, 64 % of the expert's releases on an offset box succeed; over
+            // the box, 98 %.
+            // Mid-sequence starts as the authors' `random_index` (README: the short runs
+            // showed no cost to the evaluation from the first drop).
+            config: PickPlaceConfig {
+                level1_over_box: true,
+                start_drop: StartDrop::Uniform,
+                ..PickPlaceConfig::default()
+            },
         },
         agent,
         lifelong: LifelongConfig {
             task_budget: 30_000_000,
             success_threshold: 0.75,
             ..LifelongConfig::default()
+        },
+        // The full sequence from the first drop, 8 episodes every 5 iterations (≈ 7 % of
+        // the training steps).
+        evaluation: EvaluationConfig {
+            every: 5,
+            episodes: 8,
         },
     }
 }

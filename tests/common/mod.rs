@@ -1,5 +1,8 @@
 //! Helpers shared by the integration tests.
 
+// Each test crate compiles this module and uses only some of its helpers.
+#![allow(dead_code)]
+
 use mphrl::env::{Env, VecEnv};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -44,4 +47,22 @@ pub fn assert_saved_state_continues<E: Env>(env: &mut E, action: &[f32]) {
         assert_eq!(&obs, o);
     }
     assert!(env.load_state(&saved[..saved.len() / 2]).is_err());
+}
+
+/// The rows of a run's `metrics.csv` without the wall-clock `steps_per_second` column:
+/// what must be identical between two runs of the same experiment.
+pub fn metric_rows(dir: &std::path::Path) -> Vec<String> {
+    let speed = mphrl::lifelong::METRICS_HEADER
+        .iter()
+        .position(|c| *c == "steps_per_second")
+        .expect("metrics.csv has a steps_per_second column");
+    std::fs::read_to_string(dir.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut fields: Vec<&str> = l.split(',').collect();
+            fields.remove(speed);
+            fields.join(",")
+        })
+        .collect()
 }
