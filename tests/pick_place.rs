@@ -613,7 +613,7 @@ fn bad_start_drops_are_errors_naming_the_file_and_key() {
     use mphrl::experiment::config::TrainConfig;
     let toml = |tasks: &str, start: &str| {
         format!(
-            "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [{tasks}]\n[env.config]\nstart_drop = {start}\n"
+            "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [{tasks}]\n[env.config]\nstart_drop = {start}\n[agent]\nlabels = \"box-stage\"\n"
         )
     };
     let all = "\"task-0\", \"task-1\"";
@@ -628,16 +628,16 @@ fn bad_start_drops_are_errors_naming_the_file_and_key() {
         (
             all,
             "[1.0, 1.0]",
-            "env.config.start_drop: 2 weights, expected 3",
+            "env.config.start_drop: expected 3 weights (one per drop of the longest task), found 2",
         ),
         (all, "[1.0, -1.0, 1.0]", "weight 1 is -1"),
-        (all, "[0.0, 0.0, 0.0]", "are all zero"),
+        (all, "[0.0, 0.0, 0.0]", "not all zero on the first 2 drops"),
         (
             all,
             "[0.0, 0.0, 1.0]",
-            "first 2 drops (of task-0) are all zero",
+            "not all zero on the first 2 drops (of task-0)",
         ),
-        ("\"task-0\"", "[1.0, 1.0, 1.0]", "3 weights, expected 2"),
+        ("\"task-0\"", "[1.0, 1.0, 1.0]", "expected 2 weights"),
     ] {
         let e = err(tasks, start);
         assert!(e.starts_with("pp.toml: "), "{e}");
