@@ -6,6 +6,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use mphrl::bench::measure;
+use mphrl::env::{AntMaze, AntMazeConfig, Env};
 use mphrl::nn::{tanh, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
@@ -31,7 +32,9 @@ fn bench(name: &str, iters: usize, mut f: impl FnMut()) {
 
 fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let (obs, act, batch) = (121, 8, 4096);
+    // The ant maze's observation and action sizes.
+    let env = AntMaze::new(mphrl::bench::bench_maze(), AntMazeConfig::default());
+    let (obs, act, batch) = (env.observation_dim(), env.action_dim(), 4096);
     for hidden in [64, 16] {
         let mlp = Mlp::new(&[obs, hidden, hidden, act], Init::NormC(1.0), &mut rng).unwrap();
         let x: Vec<f32> = (0..obs).map(|_| rng.random_range(-2.0..2.0)).collect();
@@ -68,18 +71,25 @@ fn main() {
                 2_000,
                 || {
                     adam.step(&mut params, black_box(&grad), 1e-9);
+                    black_box(&params);
                 },
             );
         }
     }
 
-    let mut v: Vec<f32> = (0..4096).map(|i| -6.0 + 12.0 * i as f32 / 4096.0).collect();
+    // Both tanh cases start every call from the same 4096 inputs in [-6, 6].
+    let input: Vec<f32> = (0..4096).map(|i| -6.0 + 12.0 * i as f32 / 4096.0).collect();
+    let mut v = input.clone();
     bench("fast tanh, 4096 values", 2_000, || {
-        tanh::tanh_in_place(black_box(&mut v));
+        v.copy_from_slice(black_box(&input));
+        tanh::tanh_in_place(&mut v);
+        black_box(&v);
     });
     bench("f32::tanh, 4096 values", 2_000, || {
-        for x in black_box(&mut v).iter_mut() {
+        v.copy_from_slice(black_box(&input));
+        for x in v.iter_mut() {
             *x = x.tanh();
         }
+        black_box(&v);
     });
 }

@@ -1,11 +1,16 @@
 //! Throughput benchmarks shared by `cargo bench` and `mphrl bench`: each case runs a
 //! closure for a fixed wall-clock budget after a warm-up and reports items per second,
-//! next to the reference stack's figure (research/anchors.md) where there is one.
+//! next to the reference stack's figure for the same thing when a `reference.json`
+//! written by `benches/reference/reference.py` on the same machine is given.
 
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
 
 use crate::env::{
     AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
@@ -13,6 +18,107 @@ use crate::env::{
 };
 use crate::maze::Maze;
 use crate::sim::SimConfig;
+
+/// Bad benchmark input.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// A window length that is not a positive finite number of seconds.
+    #[error("{what}: {value:?} is not a positive finite number of seconds")]
+    Seconds {
+        /// Where the value came from (`--seconds`, `MPHRL_BENCH_SECONDS`).
+        what: String,
+        /// The value as given.
+        value: String,
+    },
+    /// A reference file that cannot be read.
+    #[error("{path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A reference file that is not `reference.py`'s JSON.
+    #[error("{path}: not a reference file written by benches/reference/reference.py: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+/// Parses a window length in seconds (from `what`, named in the error): a positive finite
+/// number no larger than one hour.
+pub fn parse_seconds(what: &str, value: &str) -> Result<Duration, BenchError> {
+    let bad = || BenchError::Seconds {
+        what: what.into(),
+        value: value.into(),
+    };
+    let s: f64 = value.trim().parse().map_err(|_| bad())?;
+    if !(s.is_finite() && s > 0.0 && s <= 3600.0) {
+        return Err(bad());
+    }
+    Ok(Duration::from_secs_f64(s))
+}
+
+/// The window of `cargo bench`: `MPHRL_BENCH_SECONDS` if set (an error if it is not a valid
+/// number of seconds), else 1 s.
+pub fn window_from_env() -> Result<Duration, BenchError> {
+    match std::env::var("MPHRL_BENCH_SECONDS") {
+        Ok(v) => parse_seconds("MPHRL_BENCH_SECONDS", &v),
+        Err(std::env::VarError::NotPresent) => Ok(Duration::from_secs(1)),
+        Err(std::env::VarError::NotUnicode(v)) => Err(BenchError::Seconds {
+            what: "MPHRL_BENCH_SECONDS".into(),
+            value: v.to_string_lossy().into_owned(),
+        }),
+    }
+}
+
+/// One figure of the reference stack, as `reference.py` writes it.
+#[derive(Clone, Debug, Deserialize)]
+pub struct ReferenceFigure {
+    /// Items per second.
+    pub value: f64,
+    /// Unit of the items ("env steps/s", "timesteps/s", ...).
+    pub unit: String,
+    /// What was measured, in words.
+    pub what: String,
+}
+
+/// The reference stack measured by `benches/reference/reference.py` (`reference.json`).
+#[derive(Clone, Debug, Deserialize)]
+pub struct Reference {
+    /// When and where it was measured, and the package versions.
+    pub measured: BTreeMap<String, serde_json::Value>,
+    /// Figures by key (`mujoco_raw_ant_rk4`, `gym_antmaze_umaze`, ...).
+    pub figures: BTreeMap<String, ReferenceFigure>,
+}
+
+impl Reference {
+    /// Reads a `reference.json`.
+    pub fn from_file(path: &Path) -> Result<Self, BenchError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BenchError::Read {
+            path: path.into(),
+            source,
+        })?;
+        let r: Reference = serde_json::from_str(&text).map_err(|e| BenchError::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        if let Some((k, f)) = r
+            .figures
+            .iter()
+            .find(|(_, f)| !(f.value.is_finite() && f.value > 0.0))
+        {
+            return Err(BenchError::Parse {
+                path: path.into(),
+                message: format!("figure {k} is {}", f.value),
+            });
+        }
+        Ok(r)
+    }
+}
 
 /// One measured figure.
 #[derive(Clone, Debug)]
@@ -23,19 +129,35 @@ pub struct BenchResult {
     pub rate: f64,
     /// Unit of the items ("env steps/s", "scans/s").
     pub unit: &'static str,
-    /// The reference stack's figure for the same thing, and what it is.
-    pub reference: Option<(f64, &'static str)>,
+    /// The keys of the reference stack's figures for the same thing in `reference.json`.
+    pub reference: &'static [&'static str],
 }
 
-impl std::fmt::Display for BenchResult {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{:<48} {:>12.0} {}", self.name, self.rate, self.unit)?;
-        if let Some((r, what)) = self.reference {
-            write!(f, "   ({:.2}x {what}: {r:.0})", self.rate / r)?;
+impl BenchResult {
+    /// One line: our figure, and the reference's figure and the ratio when `reference`
+    /// has this case's figure.
+    pub fn line(&self, reference: Option<&Reference>) -> String {
+        let mut s = format!("{:<52} {:>12.0} {}", self.name, self.rate, self.unit);
+        let figures = self
+            .reference
+            .iter()
+            .filter_map(|k| reference.and_then(|r| r.figures.get(*k)));
+        for f in figures {
+            s += &format!(
+                "   {:.2}x {}: {:.0} {}",
+                self.rate / f.value,
+                f.what,
+                f.value,
+                f.unit
+            );
         }
-        Ok(())
+        s
     }
 }
+
+/// The line `mphrl bench` and `cargo bench` print when no reference file is given.
+pub const NO_REFERENCE: &str = "ours only; for ratios measured side by side, run \
+     benches/reference/run.sh (writes reference.json) and `mphrl bench --reference reference.json`";
 
 /// Runs `step` (which does some work and returns how many items it did) for three windows
 /// of `window` each after one warm-up window; returns the median rate [items/s].
@@ -44,7 +166,7 @@ pub fn measure(window: Duration, mut step: impl FnMut() -> usize) -> f64 {
         let t = Instant::now();
         let mut items = 0;
         while t.elapsed() < window {
-            items += step();
+            items += black_box(step());
         }
         items as f64 / t.elapsed().as_secs_f64()
     };
@@ -74,7 +196,8 @@ fn random_steps<E: Env>(mut env: E, window: Duration) -> f64 {
         for _ in 0..10 {
             act.iter_mut()
                 .for_each(|a| *a = rng.random_range(-1.0..1.0));
-            let s = env.step(&act, &mut obs);
+            let s = black_box(env.step(&act, &mut obs));
+            black_box(&obs);
             if s.terminated || s.truncated {
                 episode += 1;
                 env.reset(episode, &mut obs);
@@ -121,7 +244,8 @@ fn expert_steps(config: &PickPlaceConfig, window: Duration) -> f64 {
     measure(window, || {
         for _ in 0..10 {
             let a = expert.act(&env);
-            let s = env.step(&a, &mut obs);
+            let s = black_box(env.step(&a, &mut obs));
+            black_box(&obs);
             if s.terminated || s.truncated {
                 episode += 1;
                 env.reset(episode, &mut obs);
@@ -151,19 +275,19 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             name: "ant maze, faithful (dt 0.01 x 5), 1 core".into(),
             rate: random_steps(ant(SimConfig::default()), window),
             unit: "env steps/s",
-            reference: Some((2370.0, "Gymnasium-Robotics AntMaze_UMaze-v5")),
+            reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
         },
         BenchResult {
             name: "ant maze, faithful, Rapier's default contacts".into(),
             rate: random_steps(ant(rapier_contacts()), window),
             unit: "env steps/s",
-            reference: Some((2370.0, "Gymnasium-Robotics AntMaze_UMaze-v5")),
+            reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
         },
         BenchResult {
             name: "ant maze, fast (dt 0.025 x 2), 1 core".into(),
             rate: random_steps(ant(fast_sim()), window),
             unit: "env steps/s",
-            reference: Some((4850.0, "raw MuJoCo ant.xml (RK4 0.01 x 5)")),
+            reference: &["mujoco_raw_ant_euler", "mujoco_raw_ant_rk4"],
         },
         BenchResult {
             name: "point maze, 1 core".into(),
@@ -172,7 +296,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
                 window,
             ),
             unit: "env steps/s",
-            reference: None,
+            reference: &[],
         },
     ];
     let pick_place = PickPlaceConfig::default();
@@ -186,13 +310,13 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             window,
         ),
         unit: "env steps/s",
-        reference: Some((2700.0, "dm_control stacker/stack_2")),
+        reference: &["dmc_stacker_stack_2"],
     });
     out.push(BenchResult {
         name: "pick and place, scripted expert, 1 core".into(),
         rate: expert_steps(&pick_place, window),
         unit: "env steps/s",
-        reference: Some((2700.0, "dm_control stacker/stack_2")),
+        reference: &["dmc_stacker_stack_2"],
     });
     let env = ant(SimConfig::default());
     let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig {
@@ -203,11 +327,12 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     out.push(BenchResult {
         name: "lidar scan, 20 rays, 22 walls".into(),
         rate: measure(window, || {
-            lidar.scan(env.ant().world(), [1.0, 0.5], 0.3, &mut scan);
+            lidar.scan(env.ant().world(), black_box([1.0, 0.5]), 0.3, &mut scan);
+            black_box(&scan);
             1
         }),
         unit: "scans/s",
-        reference: None,
+        reference: &[],
     });
     for threads in [1, 2] {
         let envs = (0..8).map(|_| ant(SimConfig::default())).collect();
@@ -223,13 +348,13 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
                     let mut a = [0.0; 8];
                     for _ in 0..32 {
                         a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
-                        actor.step(&a);
+                        black_box(actor.step(&a));
                     }
                 });
                 v.len() * 32
             }),
             unit: "env steps/s",
-            reference: None,
+            reference: &[],
         });
     }
     out
@@ -282,12 +407,15 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
                 ),
                 rate: measure(window, || {
                     let (r, e) = agent.collect(&mut v);
-                    agent.update(&r, &e, progress);
+                    black_box(agent.update(&r, &e, progress));
                     r.len()
                 }),
                 unit: "timesteps/s",
-                reference: (world == "ant maze")
-                    .then_some((850.0, "Stable-Baselines3 PPO on MuJoCo Ant")),
+                reference: if world == "ant maze" {
+                    &["sb3_ppo_ant_v5"]
+                } else {
+                    &[]
+                },
             });
         }
     }
@@ -306,14 +434,14 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
         out.push(BenchResult {
             name: "MPHRL update (PPO 10 x 8 minibatches of 4096, gating)".into(),
             rate: measure(window, || {
-                agent.update(&r, &e, progress);
+                black_box(agent.update(&r, &e, progress));
                 samples
             }),
             unit: "samples/s",
-            reference: Some((26_880.0, "Stable-Baselines3 minibatch updates, 420/s x 64")),
+            reference: &["sb3_ppo_update_samples"],
         });
     }
-    // Acting, on the ant maze's observation (84 values).
+    // Acting, on the ant maze's observation.
     let env = AntMaze::new(maze, AntMazeConfig::default());
     let (d, a) = (env.observation_dim(), env.action_dim());
     let agent = Agent::new(agent_config(Method::Mphrl, 256), d, a, 0).expect("valid settings");
@@ -330,18 +458,19 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let obs: Vec<f32> = (0..d).map(|i| (i as f32 * 0.37).sin()).collect();
     out.push(BenchResult {
-        name: "act: gating (2x64) + subpolicy (2x16) + sample".into(),
+        name: format!("act: gating (2x64) + subpolicy (2x16) + sample, {d} inputs"),
         rate: measure(window, || {
             for _ in 0..100 {
-                gating.probs(&obs, &mut gws, &mut logits, &mut probs);
+                gating.probs(black_box(&obs), &mut gws, &mut logits, &mut probs);
                 agent
                     .policy
                     .act(&obs, &probs, &mut ws, &mut mean, &mut rng, &mut act);
+                black_box(&act);
             }
             100
         }),
         unit: "acts/s",
-        reference: None,
+        reference: &[],
     });
     out
 }

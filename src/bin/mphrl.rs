@@ -1,7 +1,6 @@
 //! The `mphrl` command line: mazes, robots, replays and benchmarks.
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -194,11 +193,15 @@ enum Command {
         #[arg(long, default_value_t = 8)]
         frame_every: usize,
     },
-    /// Measures throughput (env steps per second, lidar scans) next to the reference stack.
+    /// Measures throughput (env steps per second, lidar scans), next to the reference stack
+    /// when given its figures measured on this machine (`benches/reference/run.sh`).
     Bench {
-        /// Seconds per measured window (three windows after a warm-up).
-        #[arg(long, default_value_t = 1.0)]
-        seconds: f64,
+        /// Seconds per measured window (three windows after a warm-up): positive, at most 3600.
+        #[arg(long, default_value = "1")]
+        seconds: String,
+        /// The reference stack's figures (`reference.json` from `benches/reference/run.sh`).
+        #[arg(long)]
+        reference: Option<PathBuf>,
     },
 }
 
@@ -424,17 +427,22 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Bench { seconds } => {
-            say!(
-                "environment throughput (one figure per line; reference from research/anchors.md)"
-            );
-            let window = Duration::from_secs_f64(seconds);
+        Command::Bench { seconds, reference } => {
+            let window = mphrl::bench::parse_seconds("--seconds", &seconds)?;
+            let reference = reference
+                .map(|p| mphrl::bench::Reference::from_file(&p))
+                .transpose()?;
+            match &reference {
+                Some(r) => say!("reference stack measured {:?}", r.measured),
+                None => say!("{}", mphrl::bench::NO_REFERENCE),
+            }
+            say!("environment throughput");
             for r in mphrl::bench::env_benchmarks(window) {
-                say!("{r}");
+                say!("{}", r.line(reference.as_ref()));
             }
             say!("learning throughput");
             for r in mphrl::bench::learning_benchmarks(window) {
-                say!("{r}");
+                say!("{}", r.line(reference.as_ref()));
             }
             Ok(())
         }
