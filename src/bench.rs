@@ -31,7 +31,7 @@ pub enum BenchError {
         value: String,
     },
     /// A reference file that cannot be read.
-    #[error("{path}: {source}")]
+    #[error("{path}: cannot read it")]
     Read {
         /// The file.
         path: PathBuf,
@@ -473,4 +473,56 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
         reference: &[],
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seconds_must_be_positive_finite_and_bounded() {
+        assert_eq!(
+            parse_seconds("--seconds", "0.25").unwrap(),
+            Duration::from_millis(250)
+        );
+        for bad in ["-1", "0", "NaN", "inf", "1e9", "", "two"] {
+            let e = parse_seconds("--seconds", bad).expect_err(bad).to_string();
+            assert!(e.contains("--seconds") && e.contains(bad), "{e}");
+        }
+    }
+
+    #[test]
+    fn reference_file_gives_ratios_and_bad_files_are_errors() {
+        let dir = std::env::temp_dir().join(format!("mphrl-bench-ref-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("reference.json");
+        std::fs::write(
+            &good,
+            r#"{"measured": {"date_utc": "x"}, "figures": {"gym_antmaze_umaze":
+               {"value": 2000.0, "unit": "env steps/s", "what": "AntMaze", "foreign_cores": 0.1}}}"#,
+        )
+        .unwrap();
+        let r = Reference::from_file(&good).unwrap();
+        let result = BenchResult {
+            name: "ant".into(),
+            rate: 3000.0,
+            unit: "env steps/s",
+            reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
+        };
+        let line = result.line(Some(&r));
+        assert!(line.contains("1.50x AntMaze: 2000"), "{line}");
+        assert!(!result.line(None).contains('x'), "{}", result.line(None));
+        let bad = dir.join("bad.json");
+        for text in [
+            "",
+            "{}",
+            r#"{"measured": {}, "figures": {"k": {"value": -1, "unit": "u", "what": "w"}}}"#,
+        ] {
+            std::fs::write(&bad, text).unwrap();
+            let e = Reference::from_file(&bad).expect_err(text).to_string();
+            assert!(e.contains("bad.json"), "{e}");
+        }
+        assert!(Reference::from_file(&dir.join("missing.json")).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

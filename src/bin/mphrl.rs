@@ -197,7 +197,7 @@ enum Command {
     /// when given its figures measured on this machine (`benches/reference/run.sh`).
     Bench {
         /// Seconds per measured window (three windows after a warm-up): positive, at most 3600.
-        #[arg(long, default_value = "1")]
+        #[arg(long, default_value = "1", allow_hyphen_values = true)]
         seconds: String,
         /// The reference stack's figures (`reference.json` from `benches/reference/run.sh`).
         #[arg(long)]
