@@ -89,7 +89,8 @@ enum Command {
         /// Run directory (default: runs/NAME/seed-SEED).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Continue the run in the directory from its checkpoint.
+        /// Continue the run in the directory from its checkpoint (a run stopped before its
+        /// first checkpoint starts again from the beginning).
         #[arg(long)]
         resume: bool,
         /// Stop after this many environment steps in all (resumable).
@@ -109,11 +110,18 @@ enum Command {
         #[arg(long, default_value = "point")]
         world: String,
         /// Output file (JSON).
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "eval")]
+        out: Option<PathBuf>,
+        /// Score this primitives file instead of learning (the held-out measure that is
+        /// also printed after learning).
+        #[arg(long, conflicts_with = "out")]
+        eval: Option<PathBuf>,
         /// Environment steps per primitive.
         #[arg(long, default_value_t = 1_000_000)]
         steps: u64,
+        /// Held-out random-action transitions per direction for the score.
+        #[arg(long, default_value_t = 6000)]
+        eval_steps: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
@@ -172,6 +180,25 @@ enum Command {
     },
     /// Lists the presets, one line each.
     Presets,
+    /// How runs are doing: task, steps, moving success, last return, speed, time to the
+    /// task's budget, whether a process trains them now, the checkpoint's age.
+    Status {
+        /// Run directories (a directory holding run directories, such as a sweep's OUT, is
+        /// searched for them).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+    },
+    /// Copies runs' resumable state (checkpoint, config, metrics and tasks as of that
+    /// checkpoint, saved subpolicies) into INTO/NAME/seed-S, consistent even while they
+    /// train; `mphrl train ... --out INTO/NAME/seed-S --resume` continues a copy exactly.
+    Snapshot {
+        /// Run directories (or directories holding them).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Where the copies go.
+        #[arg(long)]
+        into: PathBuf,
+    },
     /// Pictures of what a run learned: one episode of its agent in a maze, from above, the
     /// path coloured by the subpolicy that acted (PNG/SVG), or animated with the bodies (GIF).
     Render {
@@ -384,9 +411,18 @@ fn run(cli: Cli) -> Result<()> {
         Command::LearnPrimitives {
             world,
             out,
+            eval,
             steps,
+            eval_steps,
             seed,
-        } => learn_primitives(&world, &out, steps, seed),
+        } => learn_primitives(
+            &world,
+            out.as_deref(),
+            eval.as_deref(),
+            steps,
+            eval_steps,
+            seed,
+        ),
         Command::Render {
             checkpoint,
             maze,
@@ -421,6 +457,29 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Command::Status { runs } => {
+            for dir in run_dirs(&runs)? {
+                say!("{}", mphrl::experiment::status::RunHealth::of(&dir)?);
+            }
+            Ok(())
+        }
+        Command::Snapshot { runs, into } => {
+            for dir in run_dirs(&runs)? {
+                let results = mphrl::experiment::results::RunResults::load(&dir)?;
+                let c = &results.config;
+                let dest = into.join(&c.name).join(format!("seed-{}", c.seed));
+                let s = mphrl::lifelong::snapshot(&dir, &dest)?;
+                say!(
+                    "{} -> {}: iteration {}, {} steps, {:.1} MB",
+                    dir.display(),
+                    s.dir.display(),
+                    s.iteration,
+                    s.total_timesteps,
+                    s.bytes as f64 / 1e6
+                );
+            }
+            Ok(())
+        }
         Command::Presets => {
             for p in mphrl::experiment::presets::presets() {
                 say!("{:<32} {}", p.name, p.description);
@@ -450,11 +509,21 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 /// `mphrl learn-primitives`.
-fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()> {
+fn learn_primitives(
+    world: &str,
+    out: Option<&Path>,
+    eval: Option<&Path>,
+    steps: u64,
+    eval_steps: usize,
+    seed: u64,
+) -> Result<()> {
     use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
-    use mphrl::experiment::primitives::learn_corridor_primitives;
-    use mphrl::mphrl::model_primitive::LearnPrimitivesConfig;
+    use mphrl::experiment::primitives::{
+        corridor_experience, learn_corridor_primitives, DIRECTIONS,
+    };
+    use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned};
     use mphrl::mphrl::PpoConfig;
+    use rand::SeedableRng;
     let mut config = LearnPrimitivesConfig {
         steps,
         ..LearnPrimitivesConfig::default()
@@ -471,23 +540,50 @@ fn learn_primitives(world: &str, out: &Path, steps: u64, seed: u64) -> Result<()
         "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
         other => bail!("--world {other}: expected `point` or `ant`"),
     };
-    let mut last = String::new();
-    let learned = learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
-        tracing::info!(
-            "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
-            dir.to_uppercase(),
-            stats.success_rate
-        );
-        if steps >= config.steps && last != dir {
-            say!(
-                "primitive {}: mean squared prediction error {loss:.4}",
-                dir.to_uppercase()
-            );
-            last = dir.to_string();
+    let learned = match (eval, out) {
+        (Some(file), _) => {
+            let probe = build(Maze::from_file("mazes/corridors/e-1.toml")?);
+            Learned::load(file, probe.observation_dim(), probe.action_dim())?
         }
-    })?;
-    learned.save(out)?;
-    say!("wrote {}", out.display());
+        (None, Some(out)) => {
+            let mut last = String::new();
+            let learned =
+                learn_corridor_primitives(&*build, &config, seed, |dir, steps, loss, stats| {
+                    tracing::info!(
+                        "primitive {}: {steps} steps, prediction error {loss:.4}, success {:.2}",
+                        dir.to_uppercase(),
+                        stats.success_rate
+                    );
+                    if steps >= config.steps && last != dir {
+                        say!(
+                            "primitive {}: mean squared prediction error {loss:.4}",
+                            dir.to_uppercase()
+                        );
+                        last = dir.to_string();
+                    }
+                })?;
+            learned.save(out)?;
+            say!("wrote {}", out.display());
+            learned
+        }
+        (None, None) => bail!("give --out FILE (learn) or --eval FILE (score a file)"),
+    };
+    // Held out: random actions, episodes seeded apart from the learning's streams.
+    let (experience, next_std) = corridor_experience(&*build, eval_steps, seed ^ 0x4E1D)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let score = experience.score(&learned, &next_std, &mut rng);
+    say!(
+        "held-out score ({eval_steps} random-action steps per direction): the right primitive is the most likely on {:.1} % of states, margin {:.2} nats",
+        100.0 * score.accuracy,
+        score.margin
+    );
+    for (dir, (n, acc, margin)) in DIRECTIONS.iter().zip(&score.per_label) {
+        say!(
+            "  {}: {n} states, {:.1} %, margin {margin:.2} nats",
+            dir.to_uppercase(),
+            100.0 * acc
+        );
+    }
     Ok(())
 }
 
@@ -631,6 +727,38 @@ fn sweep(
     Ok(())
 }
 
+/// The run directories named by `paths`: each path that holds a `config.toml`, else the
+/// run directories below it (a sweep's `OUT/NAME/seed-S`), in name order.
+fn run_dirs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    fn walk(dir: &Path, found: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        if dir.join("config.toml").is_file() {
+            found.push(dir.to_path_buf());
+            return Ok(());
+        }
+        let mut children: Vec<PathBuf> = std::fs::read_dir(dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        children.sort();
+        for c in children {
+            walk(&c, found)?;
+        }
+        Ok(())
+    }
+    let mut found = Vec::new();
+    for p in paths {
+        let before = found.len();
+        walk(p, &mut found).with_context(|| format!("{}: cannot read", p.display()))?;
+        if found.len() == before {
+            bail!(
+                "{}: holds no run directory (no config.toml in it or below it)",
+                p.display()
+            );
+        }
+    }
+    Ok(found)
+}
+
 /// `mphrl train`.
 fn train(
     what: &str,
@@ -656,11 +784,7 @@ fn train(
     }
     let dir =
         out.unwrap_or_else(|| PathBuf::from(format!("runs/{}/seed-{}", config.name, config.seed)));
-    let mut run = if resume && Run::checkpoint_path(&dir).exists() {
-        Run::resume(config.clone(), &dir)?
-    } else {
-        Run::create(config.clone(), &dir)?
-    };
+    let mut run = Run::open(config.clone(), &dir, resume)?;
     let tasks = run.tasks().len();
     say!(
         "training {} (seed {}) on {} task(s); results in {}",
