@@ -492,7 +492,11 @@ fn run(cli: Cli) -> Result<()> {
                 .map(|p| mphrl::bench::Reference::from_file(&p))
                 .transpose()?;
             match &reference {
-                Some(r) => say!("reference stack measured {:?}", r.measured),
+                Some(r) => {
+                    let m: Vec<String> =
+                        r.measured.iter().map(|(k, v)| format!("{k} {v}")).collect();
+                    say!("reference stack measured with {}", m.join(", "))
+                }
                 None => say!("{}", mphrl::bench::NO_REFERENCE),
             }
             say!("environment throughput");
