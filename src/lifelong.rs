@@ -414,11 +414,11 @@ impl Run {
                 .map_err(|e| file_error(&path, e))?;
             run.envs = Some(envs);
         }
+        run.truncate_metrics()?;
         // The same experiment, perhaps on another thread count: config.toml says which.
         let config_path = dir.join("config.toml");
         write_atomic(&config_path, run.config.to_toml().as_bytes())
             .map_err(|e| file_error(&config_path, e))?;
-        run.truncate_metrics()?;
         Ok(run)
     }
 
@@ -672,10 +672,21 @@ impl Run {
 
 /// The header and the first `iteration` rows of `metrics.csv` (`text`, read from `path`):
 /// the rows a checkpoint at that iteration accounts for. Fewer rows are an error: the file
-/// lost rows the checkpoint counts.
+/// lost rows the checkpoint counts; so is a header other than [`METRICS_HEADER`] (a run
+/// started by another version of mphrl, whose rows would not line up with new ones).
 fn metrics_through(text: &str, iteration: u64, path: &Path) -> Result<String, RunError> {
     let rows = 1 + iteration as usize;
     let kept: Vec<&str> = text.lines().take(rows).collect();
+    let header = METRICS_HEADER.join(",");
+    if kept.first().is_some_and(|h| *h != header) {
+        return Err(file_error(
+            path,
+            format!(
+                "its header is not the columns this mphrl writes ({header}): the run was \
+                 started by another version; continue it with that version"
+            ),
+        ));
+    }
     if kept.len() < rows {
         return Err(file_error(
             path,

@@ -37,6 +37,11 @@ fn maze_validate_accepts_the_shipped_mazes_and_names_a_bad_file() {
         err.contains("bad.toml") && err.contains("waypoints"),
         "{err}"
     );
+    // A missing file: its name and the OS's reason, said once.
+    let out = mphrl(&["maze", "validate", "mazes/missing.toml"]);
+    let err = stderr(&out);
+    assert!(err.contains("mazes/missing.toml"), "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
 }
 
 #[test]
@@ -74,7 +79,9 @@ fn robot_show_prints_the_ant_and_rejects_a_missing_file() {
     let text = stdout(&out);
     assert!(text.contains("hip_1") && text.contains("0.9108"), "{text}");
     let out = mphrl(&["robot", "show", "robots/missing.urdf"]);
-    assert!(stderr(&out).contains("missing.urdf"));
+    let err = stderr(&out);
+    assert!(err.contains("missing.urdf"), "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
 }
 
 /// The actions of the replay test: all four hips on one sine, ankles at rest.

@@ -490,6 +490,19 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
         err.contains("metrics.csv") && err.contains("rows are missing"),
         "{err}"
     );
+
+    // A header of other columns (another mphrl version): resume refused, the file kept.
+    let other = metrics.replacen("steps_per_second,", "", 1);
+    std::fs::write(copy.join("metrics.csv"), &other).unwrap();
+    let err = Run::open(config.clone(), &copy, true)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("metrics.csv") && err.contains("another version"),
+        "{err}"
+    );
+    assert_eq!(read(copy.join("metrics.csv")), other);
     for d in [whole, dir, copy] {
         let _ = std::fs::remove_dir_all(d);
     }

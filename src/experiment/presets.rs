@@ -10,7 +10,9 @@ use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig, S
 use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
-use crate::mphrl::{AgentConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig};
+use crate::mphrl::{
+    AgentConfig, GatingConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig,
+};
 
 /// A named configuration.
 pub struct Preset {
@@ -115,10 +117,19 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
         Method::Mphrl => vec![16, 16],
         Method::Ppo => vec![64, 64],
     };
+    let mut gating = GatingConfig::default();
+    if world == World::Point && method == Method::Mphrl {
+        // A departure of the point world (ours, not the paper's): Table 1's 1e-3 was set
+        // for the ant's 100-200 source iterations; the point mass's source task lasts
+        // 28-37, after which 1e-3 leaves the gating controller at 0.71-0.89 label agreement
+        // and 1e-2 at 0.90-0.94 on every seed (results/point-proxy/task1-candidates.md).
+        gating.lr_source = 1e-2;
+    }
     AgentConfig {
         method,
         labels,
         policy_hidden,
+        gating,
         ppo: ppo(world),
         ..AgentConfig::default()
     }
@@ -508,6 +519,12 @@ mod tests {
         assert_eq!(exp.env.task_ids()[6], base.env.task_ids()[0]);
         assert_eq!(exp.lifelong.relearn_from, Some(6));
         assert_eq!(exp.lifelong.task_budget, 30_000_000);
+        // The point world's source-task gating rate; the ant keeps Table 1's.
+        assert_eq!(base.agent.gating.lr_source, 1e-2);
+        assert_eq!(
+            preset("ant-10-maze-mphrl").unwrap().agent.gating.lr_source,
+            1e-3
+        );
         let v2 = preset("point-10-maze-v2-ppo").unwrap();
         assert_eq!(v2.lifelong.success_threshold, 0.7);
         assert_eq!(v2.agent.method, Method::Ppo);

@@ -120,7 +120,7 @@ impl std::fmt::Display for RunHealth {
         }
         writeln!(
             f,
-            "  moving success {} (threshold {}) | last return {} | {} steps/s | task budget spent in {}",
+            "  moving success {} (threshold {}) | last return {} | {} steps/s | task budget after {} more training",
             self.moving_success.map_or_else(dash, |m| format!("{m:.2}")),
             r.config.lifelong.success_threshold,
             self.last_return.map_or_else(dash, |x| format!("{x:.1}")),

@@ -9,11 +9,7 @@ use std::fmt;
 pub enum MazeError {
     /// The file could not be read.
     #[error("{file}: cannot read the maze file: {error}")]
-    Io {
-        file: String,
-        #[source]
-        error: std::io::Error,
-    },
+    Io { file: String, error: std::io::Error },
     /// The text is not valid TOML for a maze (syntax, unknown key, wrong type); `message`
     /// is the TOML parser's, which names the line, column and key.
     #[error("{file}: {message}")]

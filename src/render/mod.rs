@@ -66,11 +66,7 @@ pub enum RenderError {
     Draw { file: String, message: String },
     /// The finished picture could not be moved into place.
     #[error("{file}: cannot write the picture: {error}")]
-    Io {
-        file: String,
-        #[source]
-        error: std::io::Error,
-    },
+    Io { file: String, error: std::io::Error },
 }
 
 /// Picture file formats.

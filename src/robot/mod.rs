@@ -27,12 +27,8 @@ pub use urdf::{
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
     /// The file could not be read.
-    #[error("{file}: cannot read the file: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{file}: cannot read the file: {error}")]
+    Io { file: String, error: std::io::Error },
     /// urdf-rs could not parse the XML or one of its values.
     #[error("{file}: malformed URDF: {message}")]
     Urdf { file: String, message: String },

@@ -89,9 +89,9 @@ impl RobotExtras {
     /// Reads and parses a sidecar file.
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| RobotError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         Self::from_toml_str(&text, &file)
     }
@@ -235,9 +235,9 @@ impl RobotModel {
     /// [`RobotExtras::sidecar_path`] (`robots/ant.urdf` → `robots/ant.toml`).
     pub fn from_urdf_file(path: &Path) -> Result<Self, RobotError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| RobotError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         let sidecar = RobotExtras::sidecar_path(path);
         let extras = if sidecar.is_file() {
