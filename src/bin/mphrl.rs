@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 use mphrl::env::AntMazeConfig;
 use mphrl::maze::{self, GenerateParams, Maze};
+use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, PredictionLoss};
 
 /// `println!` that ends the program quietly when the reader of stdout has gone
 /// (`mphrl presets | head`) instead of panicking.
@@ -122,6 +123,14 @@ enum Command {
         /// Held-out random-action transitions per direction for the score.
         #[arg(long, default_value_t = 6000)]
         eval_steps: usize,
+        /// Prediction loss: `weighted` (each dimension by the next states' variance, the
+        /// paper) or `unweighted` (raw squared error, the authors' code).
+        #[arg(long, default_value = "weighted")]
+        loss: String,
+        /// Feed the networks raw (s, a), as the authors' code (default: standardized by
+        /// the experience's running mean and std).
+        #[arg(long)]
+        raw_inputs: bool,
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
@@ -419,15 +428,30 @@ fn run(cli: Cli) -> Result<()> {
             eval,
             steps,
             eval_steps,
+            loss,
+            raw_inputs,
             seed,
-        } => learn_primitives(
-            &world,
-            out.as_deref(),
-            eval.as_deref(),
-            steps,
-            eval_steps,
-            seed,
-        ),
+        } => {
+            let loss = match loss.as_str() {
+                "weighted" => PredictionLoss::Weighted,
+                "unweighted" => PredictionLoss::Unweighted,
+                other => bail!("--loss {other}: expected `weighted` or `unweighted`"),
+            };
+            let config = LearnPrimitivesConfig {
+                steps,
+                loss,
+                standardize_inputs: !raw_inputs,
+                ..LearnPrimitivesConfig::default()
+            };
+            learn_primitives(
+                &world,
+                out.as_deref(),
+                eval.as_deref(),
+                config,
+                eval_steps,
+                seed,
+            )
+        }
         Command::Render {
             checkpoint,
             maze,
@@ -522,7 +546,7 @@ fn learn_primitives(
     world: &str,
     out: Option<&Path>,
     eval: Option<&Path>,
-    steps: u64,
+    mut config: LearnPrimitivesConfig,
     eval_steps: usize,
     seed: u64,
 ) -> Result<()> {
@@ -530,13 +554,9 @@ fn learn_primitives(
     use mphrl::experiment::primitives::{
         corridor_experience, learn_corridor_primitives, DIRECTIONS,
     };
-    use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned};
+    use mphrl::mphrl::model_primitive::Learned;
     use mphrl::mphrl::PpoConfig;
     use rand::SeedableRng;
-    let mut config = LearnPrimitivesConfig {
-        steps,
-        ..LearnPrimitivesConfig::default()
-    };
     let build: Box<dyn Fn(Maze) -> Box<dyn Env>> = match world {
         "point" => {
             config.agent.ppo = PpoConfig {

@@ -252,6 +252,33 @@ impl Mlp {
         &self.params[self.layer(l).bias]
     }
 
+    /// Folds an input standardization into the first layer: afterwards the network maps a
+    /// raw input x as it mapped (x − mean) / std before (`mean`, `std`: `input_dim()` values,
+    /// std positive). Lets a network trained on standardized inputs be saved and used as
+    /// one that takes raw ones.
+    pub fn fold_input_standardization(&mut self, mean: &[f32], std: &[f32]) {
+        let lay = self.layer(0);
+        assert_eq!(
+            mean.len(),
+            lay.n_in,
+            "fold_input_standardization: mean length"
+        );
+        assert_eq!(
+            std.len(),
+            lay.n_in,
+            "fold_input_standardization: std length"
+        );
+        let (w, b) =
+            self.params[lay.weights.start..lay.bias.end].split_at_mut(lay.n_in * lay.n_out);
+        for (j, (m, s)) in mean.iter().zip(std).enumerate() {
+            for i in 0..lay.n_out {
+                let wij = &mut w[j * lay.n_out + i];
+                *wij /= s;
+                b[i] -= *wij * m;
+            }
+        }
+    }
+
     /// Output for one input, without allocating: `x` has `input_dim()`
     /// values, `out` receives `output_dim()` values, `ws` comes from
     /// [`MlpWorkspace::new`] for a network of these sizes.
@@ -555,6 +582,29 @@ mod tests {
         assert_eq!(mlp.weights(1).shape(), (2, 4));
         // Column-major: entry (i, j) at j·n_out + i.
         assert_eq!(mlp.weights(0)[(1, 2)], mlp.params()[2 * 4 + 1]);
+    }
+
+    #[test]
+    fn folded_standardization_maps_raw_inputs_as_standardized_ones() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mlp = Mlp::new(&[3, 5, 2], Init::Glorot, &mut rng).unwrap();
+        let (mean, std) = ([10.0f32, -2.0, 0.5], [4.0f32, 0.1, 1.0]);
+        let mut folded = mlp.clone();
+        folded.fold_input_standardization(&mean, &std);
+        let x = [13.0f32, -2.05, 0.2];
+        let z: Vec<f32> = x
+            .iter()
+            .zip(&mean)
+            .zip(&std)
+            .map(|((x, m), s)| (x - m) / s)
+            .collect();
+        let mut ws = MlpWorkspace::new(&mlp);
+        let (mut want, mut got) = ([0.0f32; 2], [0.0f32; 2]);
+        mlp.forward_one(&z, &mut ws, &mut want);
+        folded.forward_one(&x, &mut ws, &mut got);
+        for (w, g) in want.iter().zip(&got) {
+            assert!((w - g).abs() < 1e-5, "{want:?} vs {got:?}");
+        }
     }
 
     #[test]
