@@ -745,6 +745,15 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
     ]);
     assert!(stderr(&out).contains("steps: expected a value in [1, "));
     assert!(!zero.exists());
+    let out = mphrl(&[
+        "learn-primitives",
+        "--loss",
+        "l1",
+        "--out",
+        zero.to_str().unwrap(),
+    ]);
+    assert!(stderr(&out).contains("--loss l1: expected `weighted` or `unweighted`"));
+    assert!(!zero.exists());
 }
 
 #[test]
