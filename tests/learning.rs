@@ -790,6 +790,36 @@ fn the_held_out_primitive_score_is_perfect_for_exact_primitives_and_chance_for_s
     let chance = x.score(&Shuffled(exact, 5), &next_std, &mut rng);
     assert!((0.18..0.32).contains(&chance.accuracy), "{chance:?}");
     assert!(chance.margin < 0.0, "{chance:?}");
+
+    // The goal direction (values 4 and 5) made uninformative: drawn from other samples'
+    // s, the same in s and s'; every other value and the labels untouched.
+    let y = x.with_uninformative(&[4, 5], &mut rng);
+    let goals: std::collections::HashSet<[u32; 2]> = x
+        .obs
+        .chunks_exact(10)
+        .map(|s| [s[4].to_bits(), s[5].to_bits()])
+        .collect();
+    let mut moved = 0;
+    for (i, (s, next)) in y
+        .obs
+        .chunks_exact(10)
+        .zip(y.next_obs.chunks_exact(10))
+        .enumerate()
+    {
+        assert!(goals.contains(&[s[4].to_bits(), s[5].to_bits()]));
+        assert_eq!((s[4], s[5]), (next[4], next[5]));
+        let (s0, next0) = (&x.obs[i * 10..][..10], &x.next_obs[i * 10..][..10]);
+        assert_eq!((&s[..4], &s[6..]), (&s0[..4], &s0[6..]));
+        assert_eq!((&next[..4], &next[6..]), (&next0[..4], &next0[6..]));
+        moved += usize::from(s[4] != s0[4]);
+    }
+    assert!(
+        moved > y.obs.len() / 10 / 2,
+        "most samples get another goal direction"
+    );
+    assert_eq!(y.labels, x.labels);
+    // Primitives that use the labels, not the inputs, do not notice.
+    assert_eq!(y.score(&exact, &next_std, &mut rng).accuracy, 1.0);
 }
 
 #[test]

@@ -557,16 +557,23 @@ fn learn_primitives(
     use mphrl::mphrl::model_primitive::Learned;
     use mphrl::mphrl::PpoConfig;
     use rand::SeedableRng;
-    let build: Box<dyn Fn(Maze) -> Box<dyn Env>> = match world {
+    // Both observations start with the lidar rays, then the goal direction (2 values).
+    let (build, rays): (Box<dyn Fn(Maze) -> Box<dyn Env>>, usize) = match world {
         "point" => {
             config.agent.ppo = PpoConfig {
                 steps_per_actor: 256,
                 minibatch_per_actor: 64,
                 ..PpoConfig::default()
             };
-            Box::new(|m| Box::new(PointMaze::new(m, PointMazeConfig::default())))
+            let rays = PointMazeConfig::default().lidar.rays;
+            let build = |m| Box::new(PointMaze::new(m, PointMazeConfig::default())) as Box<dyn Env>;
+            (Box::new(build), rays)
         }
-        "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
+        "ant" => {
+            let rays = AntMazeConfig::default().lidar.rays;
+            let build = |m| Box::new(AntMaze::new(m, AntMazeConfig::default())) as Box<dyn Env>;
+            (Box::new(build), rays)
+        }
         other => bail!("--world {other}: expected `point` or `ant`"),
     };
     config
@@ -616,6 +623,16 @@ fn learn_primitives(
             100.0 * acc
         );
     }
+    // In a corridor environment the goal direction points along the corridor, a cue a
+    // maze does not offer: the score without it.
+    let cue_free = experience.with_uninformative(&[rays, rays + 1], &mut rng);
+    let score = cue_free.score(&learned, &next_std, &mut rng);
+    say!(
+        "without the goal direction (made uninformative): {:.1} % of states, margin {:.2} nats (chance {:.0} %)",
+        100.0 * score.accuracy,
+        score.margin,
+        100.0 / DIRECTIONS.len() as f64
+    );
     Ok(())
 }
 

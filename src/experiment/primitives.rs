@@ -174,6 +174,28 @@ pub struct Experience {
 }
 
 impl Experience {
+    /// This experience with the observation dimensions `dims` made uninformative: each
+    /// sample's values there, in s and in s' alike, are those of s of another sample drawn
+    /// at random, so they no longer say which corridor the sample came from and their
+    /// true change is zero. Scoring it tells whether primitives separate the corridors by
+    /// those dimensions alone (e.g. the goal direction, which in a corridor environment
+    /// points along the corridor and in a maze does not).
+    pub fn with_uninformative(&self, dims: &[usize], rng: &mut ChaCha8Rng) -> Experience {
+        use rand::RngExt;
+        let d = self.dims.0;
+        let n = self.obs.len() / d.max(1);
+        let mut x = self.clone();
+        for i in 0..n {
+            let j = rng.random_range(0..n);
+            for &k in dims {
+                let v = self.obs[j * d + k];
+                x.obs[i * d + k] = v;
+                x.next_obs[i * d + k] = v;
+            }
+        }
+        x
+    }
+
     /// Scores `primitives` on this experience ([`score_primitives`]).
     pub fn score(
         &self,
