@@ -557,24 +557,22 @@ fn learn_primitives(
     use mphrl::mphrl::model_primitive::Learned;
     use mphrl::mphrl::PpoConfig;
     use rand::SeedableRng;
-    // Both observations start with the lidar rays, then the goal direction (2 values).
-    let (build, rays): (Box<dyn Fn(Maze) -> Box<dyn Env>>, usize) = match world {
+    let build: Box<dyn Fn(Maze) -> Box<dyn Env>> = match world {
         "point" => {
             config.agent.ppo = PpoConfig {
                 steps_per_actor: 256,
                 minibatch_per_actor: 64,
                 ..PpoConfig::default()
             };
-            let rays = PointMazeConfig::default().lidar.rays;
-            let build = |m| Box::new(PointMaze::new(m, PointMazeConfig::default())) as Box<dyn Env>;
-            (Box::new(build), rays)
+            Box::new(|m| Box::new(PointMaze::new(m, PointMazeConfig::default())))
         }
-        "ant" => {
-            let rays = AntMazeConfig::default().lidar.rays;
-            let build = |m| Box::new(AntMaze::new(m, AntMazeConfig::default())) as Box<dyn Env>;
-            (Box::new(build), rays)
-        }
+        "ant" => Box::new(|m| Box::new(AntMaze::new(m, AntMazeConfig::default()))),
         other => bail!("--world {other}: expected `point` or `ant`"),
+    };
+    // Both observations start with the lidar rays, then the goal direction (2 values).
+    let rays = match world {
+        "ant" => AntMazeConfig::default().lidar.rays,
+        _ => PointMazeConfig::default().lidar.rays,
     };
     config
         .validate()
