@@ -765,6 +765,18 @@ pub fn snapshot(src: &Path, dest: &Path) -> Result<Snapshot, RunError> {
         write_atomic(&path, content).map_err(|e| file_error(&path, e))?;
         bytes += content.len() as u64;
     }
+    // The copy's checkpoint keeps the original's time, so `mphrl status` on the copy tells
+    // how old the state is, not when it was copied.
+    let copied = dest.join("checkpoint.bin");
+    std::fs::metadata(&ck_path)
+        .and_then(|m| m.modified())
+        .and_then(|t| {
+            std::fs::File::options()
+                .write(true)
+                .open(&copied)?
+                .set_modified(t)
+        })
+        .map_err(|e| file_error(&copied, e))?;
     Ok(Snapshot {
         dir: dest.to_path_buf(),
         iteration: ck.state.iteration,

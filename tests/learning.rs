@@ -455,6 +455,17 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     assert_eq!(s.total_timesteps, first + 2048);
     assert_eq!(read(copy.join("metrics.csv")), live);
     assert!(copy.join("policy-after-task-1.json").exists());
+    let mtime = |d: &std::path::Path| {
+        std::fs::metadata(Run::checkpoint_path(d))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    assert_eq!(
+        mtime(&copy),
+        mtime(&dir),
+        "the copy keeps the checkpoint's time"
+    );
     drop(run);
     let mut run = Run::open(config.clone(), &copy, true).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
