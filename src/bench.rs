@@ -12,6 +12,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
+use crate::env::ant_fidelity::AntFidelity;
 use crate::env::{
     AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
     PointMazeConfig, VecEnv,
@@ -131,11 +132,14 @@ pub struct BenchResult {
     pub unit: &'static str,
     /// The keys of the reference stack's figures for the same thing in `reference.json`.
     pub reference: &'static [&'static str],
+    /// What else describes the case (the ant's fidelity figures at its physics setting),
+    /// printed on the line below.
+    pub detail: Option<String>,
 }
 
 impl BenchResult {
     /// One line: our figure, and the reference's figure and the ratio when `reference`
-    /// has this case's figure.
+    /// has this case's figure; then the detail, if any, indented on a second line.
     pub fn line(&self, reference: Option<&Reference>) -> String {
         let mut s = format!("{:<52} {:>12.0} {}", self.name, self.rate, self.unit);
         let figures = self
@@ -150,6 +154,9 @@ impl BenchResult {
                 f.value,
                 f.unit
             );
+        }
+        if let Some(d) = &self.detail {
+            s += &format!("\n    {d}");
         }
         s
     }
@@ -207,29 +214,6 @@ fn random_steps<E: Env>(mut env: E, window: Duration) -> f64 {
     })
 }
 
-/// The fast physics setting validated by `tests/ant_fidelity.rs`: dt 0.025 × 2 (the same
-/// 0.05 s env step).
-pub fn fast_sim() -> SimConfig {
-    SimConfig {
-        dt: 0.025,
-        substeps: 2,
-        ..SimConfig::default()
-    }
-}
-
-/// The faithful timing with Rapier's default contacts (30 Hz, damping ratio 10, no skin)
-/// instead of ours: the difference in speed is what our non-bouncing contacts cost.
-/// (Rapier stiffens contacts with fixed bodies to 60 Hz by default; [`SimConfig`] gives
-/// every contact one softness, as MuJoCo does.)
-pub fn rapier_contacts() -> SimConfig {
-    SimConfig {
-        contact_frequency: 30.0,
-        contact_damping_ratio: 10.0,
-        contact_skin: 0.0,
-        ..SimConfig::default()
-    }
-}
-
 /// Steps pick-and-place task 0 with the scripted expert's actions (the contact-rich
 /// stepping a trained policy does: grasps, carries, drops), restarting after each episode.
 fn expert_steps(config: &PickPlaceConfig, window: Duration) -> f64 {
@@ -256,6 +240,27 @@ fn expert_steps(config: &PickPlaceConfig, window: Duration) -> f64 {
     })
 }
 
+/// The ant maze at the physics setting `sim` (called `label`) on one core, random actions,
+/// with the ant's fidelity figures at that setting ([`AntFidelity`]) as its detail.
+pub fn ant_setting(
+    label: &str,
+    sim: &SimConfig,
+    window: Duration,
+    reference: &'static [&'static str],
+) -> BenchResult {
+    let config = AntMazeConfig {
+        sim: sim.clone(),
+        ..AntMazeConfig::default()
+    };
+    BenchResult {
+        name: format!("ant maze, {label}"),
+        rate: random_steps(AntMaze::new(bench_maze(), config), window),
+        unit: "env steps/s",
+        reference,
+        detail: Some(AntFidelity::measure(sim).to_string()),
+    }
+}
+
 /// Environment throughput: the ant maze (faithful setting with our contacts and with
 /// Rapier's, fast setting), the point maze, pick-and-place (random and expert actions),
 /// one lidar scan, and the VecEnv on 1 and 2 threads.
@@ -271,24 +276,24 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         )
     };
     let mut out = vec![
-        BenchResult {
-            name: "ant maze, faithful (dt 0.01 x 5), 1 core".into(),
-            rate: random_steps(ant(SimConfig::default()), window),
-            unit: "env steps/s",
-            reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
-        },
-        BenchResult {
-            name: "ant maze, faithful, Rapier's default contacts".into(),
-            rate: random_steps(ant(rapier_contacts()), window),
-            unit: "env steps/s",
-            reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
-        },
-        BenchResult {
-            name: "ant maze, fast (dt 0.025 x 2), 1 core".into(),
-            rate: random_steps(ant(fast_sim()), window),
-            unit: "env steps/s",
-            reference: &["mujoco_raw_ant_euler", "mujoco_raw_ant_rk4"],
-        },
+        ant_setting(
+            "faithful (dt 0.01 x 5), 1 core",
+            &SimConfig::faithful(),
+            window,
+            &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
+        ),
+        ant_setting(
+            "faithful, Rapier's default contacts",
+            &SimConfig::rapier_contacts(),
+            window,
+            &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
+        ),
+        ant_setting(
+            "fast (dt 0.025 x 2), 1 core",
+            &SimConfig::fast(),
+            window,
+            &["mujoco_raw_ant_euler", "mujoco_raw_ant_rk4"],
+        ),
         BenchResult {
             name: "point maze, 1 core".into(),
             rate: random_steps(
@@ -297,6 +302,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             ),
             unit: "env steps/s",
             reference: &[],
+            detail: None,
         },
     ];
     let pick_place = PickPlaceConfig::default();
@@ -311,12 +317,14 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         ),
         unit: "env steps/s",
         reference: &["dmc_stacker_stack_2"],
+        detail: None,
     });
     out.push(BenchResult {
         name: "pick and place, scripted expert, 1 core".into(),
         rate: expert_steps(&pick_place, window),
         unit: "env steps/s",
         reference: &["dmc_stacker_stack_2"],
+        detail: None,
     });
     let env = ant(SimConfig::default());
     let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig {
@@ -333,6 +341,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         }),
         unit: "scans/s",
         reference: &[],
+        detail: None,
     });
     for threads in [1, 2] {
         let envs = (0..8).map(|_| ant(SimConfig::default())).collect();
@@ -355,6 +364,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             }),
             unit: "env steps/s",
             reference: &[],
+            detail: None,
         });
     }
     out
@@ -416,6 +426,7 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
                 } else {
                     &[]
                 },
+                detail: None,
             });
         }
     }
@@ -439,6 +450,7 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
             }),
             unit: "samples/s",
             reference: &["sb3_ppo_update_samples"],
+            detail: None,
         });
     }
     // Acting, on the ant maze's observation.
@@ -471,6 +483,7 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
         }),
         unit: "acts/s",
         reference: &[],
+        detail: None,
     });
     out
 }
@@ -508,6 +521,7 @@ mod tests {
             rate: 3000.0,
             unit: "env steps/s",
             reference: &["mujoco_raw_ant_rk4", "gym_antmaze_umaze"],
+            detail: None,
         };
         let line = result.line(Some(&r));
         assert!(line.contains("1.50x AntMaze: 2000"), "{line}");

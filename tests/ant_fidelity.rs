@@ -1,10 +1,10 @@
 //! Physical facts of the Rapier ant against MuJoCo's (research/robot-specs.md): rest
 //! height, joint limits, walking, determinism, static friction, no bounce, contact forces.
 //! Rest height, limits and walking are checked at the faithful setting and at the fast one
-//! (`mphrl::bench::fast_sim`) that the benchmarks also report.
+//! (`SimConfig::fast`) that the benchmarks also report.
 
 use mphrl::env::ant::{AntBody, AntState};
-use mphrl::env::Trot;
+use mphrl::env::ant_fidelity::{rest_height, settle, trot_displacement, worst_limit_excursion};
 use mphrl::sim::SimConfig;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -17,21 +17,10 @@ fn flat(sim: &SimConfig) -> AntBody {
     AntBody::new(sim, &[], [0.0, 0.0])
 }
 
-/// Lets the ant settle under zero action for `seconds`.
-fn settle(ant: &mut AntBody, seconds: f32, sim: &SimConfig) {
-    let steps = (seconds / sim.env_dt()).round() as usize;
-    for _ in 0..steps {
-        ant.step(&[0.0; 8]);
-    }
-}
-
 #[test]
 fn rest_height_after_five_seconds_matches_mujoco() {
-    for sim in [SimConfig::default(), mphrl::bench::fast_sim()] {
-        let mut ant = flat(&sim);
-        ant.reset(0, 0.0);
-        settle(&mut ant, 5.0, &sim);
-        let z = ant.state().position.z;
+    for sim in [SimConfig::default(), SimConfig::fast()] {
+        let z = rest_height(&sim);
         // MuJoCo's ant rests at 0.3725 m (2.3.7) to 0.3825 m (4.0.1); ours at 0.364 m, so
         // this window is wider than MuJoCo's below. The 5 mm skin alone reproduces 0.3727 m
         // with stiff contacts (robot-specs.md, Rapier recipe 6); the 8 Hz, ratio 2
@@ -59,78 +48,26 @@ fn contact_forces_carry_the_weight_at_rest() {
     );
 }
 
-/// Whether the torso is healthy: height in [0.2, 1.0] m (AntMaze's termination) and its
-/// z axis pointing up (not flipped).
-fn healthy(s: &AntState) -> bool {
-    (0.2..=1.0).contains(&s.position.z) && (s.rotation * Vector::Z).z > 0.0
-}
-
-/// Drives the ant with uniform random actions for 4 episodes of up to 200 env steps
-/// (10 s) and returns the worst excursion of a hinge beyond its limits [deg].
-fn worst_limit_violation(sim: &SimConfig) -> f32 {
-    let mut ant = flat(sim);
-    let limits: Vec<[f32; 2]> = ant
-        .robot()
-        .joints
-        .iter()
-        .map(|j| j.limits.unwrap())
-        .collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let mut worst = 0.0f32;
-    for episode in 0..4 {
-        ant.reset(episode, 0.1);
-        for _ in 0..200 {
-            let a: [f32; 8] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-            ant.step(&a);
-            let s = ant.state();
-            for (q, [lo, hi]) in s.q.iter().zip(&limits) {
-                worst = worst.max(lo - q).max(q - hi);
-            }
-            if !healthy(&s) {
-                break;
-            }
-        }
-    }
-    worst.to_degrees()
-}
-
 #[test]
 fn joint_limits_hold_under_random_actions() {
     // Measured here: 1.70 deg faithful, 4.97 deg fast (over 10 other action seeds: 1.3-2.0
     // and 3.3-4.8 deg). The fast setting's 0.025 s step lets a hinge travel further past
     // its limit before the limit constraint catches it, hence its looser bound.
-    let faithful = worst_limit_violation(&SimConfig::default());
+    let faithful = worst_limit_excursion(&SimConfig::default());
     assert!(
         faithful < 3.0,
         "faithful: worst limit violation {faithful:.2} deg"
     );
-    let fast = worst_limit_violation(&mphrl::bench::fast_sim());
+    let fast = worst_limit_excursion(&SimConfig::fast());
     assert!(fast < 6.0, "fast: worst limit violation {fast:.2} deg");
-}
-
-/// Settles the noise-free ant for 1 s, then drives it with the default open-loop trot for
-/// 10 s; returns the torso's displacement (dx, dy) [m], or panics at a fall or a flip.
-fn trot_displacement(sim: &SimConfig) -> (f32, f32) {
-    let mut ant = flat(sim);
-    ant.reset(0, 0.0);
-    settle(&mut ant, 1.0, sim);
-    let start = ant.state().position;
-    let trot = Trot::default();
-    let steps = (10.0 / sim.env_dt()).round() as usize;
-    for k in 0..steps {
-        ant.step(&trot.action(k as f32 * sim.env_dt()));
-        let s = ant.state();
-        assert!(healthy(&s), "{sim:?}: fell or flipped at step {k}: {s:?}");
-    }
-    let d = ant.state().position - start;
-    (d.x, d.y)
 }
 
 #[test]
 fn open_loop_trot_walks_forward_at_the_faithful_and_the_fast_setting() {
     // Measured: 6.46 m forward and 1.22 m sideways (faithful), 6.52 m and 0.96 m (fast).
-    for sim in [SimConfig::default(), mphrl::bench::fast_sim()] {
-        let (dx, dy) = trot_displacement(&sim);
+    for sim in [SimConfig::default(), SimConfig::fast()] {
+        let [dx, dy] = trot_displacement(&sim)
+            .unwrap_or_else(|k| panic!("{sim:?}: fell or flipped at env step {k}"));
         assert!(dx > 5.0, "{sim:?}: walked only {dx:.2} m forward in 10 s");
         assert!(dy.abs() < 2.0, "{sim:?}: drifted {dy:.2} m sideways");
     }
@@ -215,5 +152,5 @@ fn dropped_ant_does_not_bounce() {
     let v = rebound(&SimConfig::default(), 3.0);
     assert!(v < 0.1, "rebound {v} m/s");
     // Rapier's default contacts (30 Hz, damping ratio 10) do bounce: the reason for ours.
-    assert!(rebound(&mphrl::bench::rapier_contacts(), 3.0) > 0.3);
+    assert!(rebound(&SimConfig::rapier_contacts(), 3.0) > 0.3);
 }

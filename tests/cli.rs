@@ -92,11 +92,13 @@ fn replay_action(t: usize) -> [f32; 8] {
 
 /// Torso position, quaternion (w, x, y, z), the 8 hinge angles and the reward after each
 /// of `steps` steps of [`replay_action`], by stepping the ant directly: in `maze` (an
-/// `AntMaze` without reset noise) or on the empty floor (`none`), as text.
-fn ant_states(maze: &str, steps: usize) -> Vec<Vec<String>> {
+/// `AntMaze` without reset noise) or on the empty floor (`none`), at the physics setting
+/// `sim`, as text.
+fn ant_states(maze: &str, steps: usize, sim: mphrl::sim::SimConfig) -> Vec<Vec<String>> {
     use mphrl::env::{ant::AntBody, AntMaze, AntMazeConfig, Env};
     let config = AntMazeConfig {
         reset_noise: 0.0,
+        sim,
         ..AntMazeConfig::default()
     };
     let fields = |ant: &AntBody, reward: f32| {
@@ -161,7 +163,7 @@ fn replay_writes_one_state_row_per_action_row() {
         assert!(lines[0].starts_with("time,x,y,z,qw,qx,qy,qz,hip_1"));
         // Each row is the state of the ant stepped here with the same actions from the
         // noise-free start (in the maze: its reward too), to the last digit.
-        let expected = ant_states(maze, 30);
+        let expected = ant_states(maze, 30, mphrl::sim::SimConfig::faithful());
         for (t, (line, want)) in lines[1..].iter().zip(&expected).enumerate() {
             let fields: Vec<&str> = line.split(',').collect();
             assert_eq!(fields.len(), 18);
@@ -179,6 +181,76 @@ fn replay_writes_one_state_row_per_action_row() {
         states.to_str().unwrap(),
     ]);
     assert!(stderr(&out).contains("expected 8 actions"));
+}
+
+/// The replay's state columns (torso pose, hinge angles, reward) of each row of `csv`.
+fn replay_states(csv: &str) -> Vec<Vec<String>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(1).take(16).map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn replay_physics_is_a_named_setting_or_a_file_and_a_bad_file_writes_nothing() {
+    use mphrl::sim::SimConfig;
+    let actions = scratch("physics-actions.csv");
+    let rows: Vec<String> = (0..40)
+        .map(|t| {
+            let row: Vec<String> = replay_action(t).iter().map(|a| a.to_string()).collect();
+            row.join(",")
+        })
+        .collect();
+    std::fs::write(&actions, rows.join("\n") + "\n").unwrap();
+    let file = scratch("physics.toml");
+    std::fs::write(&file, "dt = 0.0125\nsubsteps = 4\nsolver_iterations = 2\n").unwrap();
+    let from_file = SimConfig {
+        dt: 0.0125,
+        substeps: 4,
+        solver_iterations: 2,
+        ..SimConfig::faithful()
+    };
+    let states = scratch("physics-states.csv");
+    let replay = |physics: &str| {
+        let _ = std::fs::remove_file(&states);
+        mphrl(&[
+            "replay",
+            "--maze",
+            "none",
+            "--actions",
+            actions.to_str().unwrap(),
+            "--out",
+            states.to_str().unwrap(),
+            "--physics",
+            physics,
+        ])
+    };
+    let mut seen = Vec::new();
+    for (physics, sim) in [
+        ("fast", SimConfig::fast()),
+        (file.to_str().unwrap(), from_file),
+    ] {
+        stdout(&replay(physics));
+        let got = replay_states(&std::fs::read_to_string(&states).unwrap());
+        assert_eq!(got, ant_states("none", 40, sim), "--physics {physics}");
+        seen.push(got);
+    }
+    assert_ne!(
+        seen[0], seen[1],
+        "the two settings give different trajectories"
+    );
+    std::fs::write(&file, "dt = 0.0125\nsubstep = 4\n").unwrap();
+    let err = stderr(&replay(file.to_str().unwrap()));
+    assert!(
+        err.contains("physics.toml") && err.contains("substep"),
+        "{err}"
+    );
+    assert!(!states.exists(), "a bad setting writes no output");
+    let err = stderr(&replay("fastest"));
+    assert!(
+        err.contains("fastest") && err.contains("not a physics setting"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -758,8 +830,28 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
 
 #[test]
 fn bench_measures_every_figure_in_a_short_window() {
-    let out = mphrl(&["bench", "--seconds", "0.02"]);
+    let physics = scratch("bench-physics.toml");
+    std::fs::write(&physics, "dt = 0.0125\nsubsteps = 4\n").unwrap();
+    let out = mphrl(&[
+        "bench",
+        "--seconds",
+        "0.02",
+        "--physics",
+        physics.to_str().unwrap(),
+    ]);
     let text = stdout(&out);
+    // Each ant setting's speed is followed by its fidelity figures: the named three and
+    // the file's.
+    let lines: Vec<&str> = text.lines().collect();
+    let fidelity: Vec<usize> = (1..lines.len())
+        .filter(|&i| lines[i].trim_start().starts_with("rest height"))
+        .collect();
+    assert_eq!(fidelity.len(), 4, "{text}");
+    for i in fidelity {
+        assert!(lines[i - 1].starts_with("ant maze, "), "{text}");
+        assert!(lines[i].contains("worst limit excursion") && lines[i].contains("trot"));
+    }
+    assert!(text.contains("dt 0.0125 s x 4"), "{text}");
     // Every measured line ends in a positive finite rate and its unit.
     let rates: Vec<f64> = text
         .lines()

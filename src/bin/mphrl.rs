@@ -78,6 +78,11 @@ enum Command {
         /// Start from a noisy initial pose drawn from this seed (default: the noise-free pose).
         #[arg(long)]
         seed: Option<u64>,
+        /// The ant's physics setting: `faithful` (the presets'), `fast`, `rapier-contacts`,
+        /// or a TOML file of `[env.config.sim]` keys (dt, substeps, solver_iterations,
+        /// contact_frequency, contact_damping_ratio, contact_skin).
+        #[arg(long, default_value = "faithful", conflicts_with = "pick_place")]
+        physics: String,
     },
     /// Trains a preset or a configuration file (MPHRL or PPO, single task or lifelong).
     Train {
@@ -238,6 +243,10 @@ enum Command {
         /// The reference stack's figures (`reference.json` from `benches/reference/run.sh`).
         #[arg(long)]
         reference: Option<PathBuf>,
+        /// Also measure the ant at this physics setting (a TOML file of `[env.config.sim]`
+        /// keys, or a named one), its speed and fidelity figures; repeatable.
+        #[arg(long)]
+        physics: Vec<String>,
     },
 }
 
@@ -356,6 +365,7 @@ fn run(cli: Cli) -> Result<()> {
             actions,
             out,
             seed,
+            physics,
         } => {
             if let Some(task) = pick_place {
                 let task = parse_task(&task, "--pick-place")?;
@@ -392,7 +402,11 @@ fn run(cli: Cli) -> Result<()> {
                     .into_iter()
                     .map(|v| std::array::from_fn(|k| v[k]))
                     .collect();
-            let rows = mphrl::replay::replay_ant(maze, &AntMazeConfig::default(), &actions, seed);
+            let config = AntMazeConfig {
+                sim: mphrl::sim::SimConfig::setting(&physics)?,
+                ..AntMazeConfig::default()
+            };
+            let rows = mphrl::replay::replay_ant(maze, &config, &actions, seed);
             let bytes = mphrl::replay::csv_bytes(
                 &mphrl::replay::REPLAY_HEADER,
                 rows.iter().map(|r| r.fields()),
@@ -515,8 +529,16 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Bench { seconds, reference } => {
+        Command::Bench {
+            seconds,
+            reference,
+            physics,
+        } => {
             let window = mphrl::bench::parse_seconds("--seconds", &seconds)?;
+            let extra = physics
+                .iter()
+                .map(|p| Ok((p, mphrl::sim::SimConfig::setting(p)?)))
+                .collect::<Result<Vec<_>, mphrl::sim::PhysicsError>>()?;
             let reference = reference
                 .map(|p| mphrl::bench::Reference::from_file(&p))
                 .transpose()?;
@@ -531,6 +553,13 @@ fn run(cli: Cli) -> Result<()> {
             say!("environment throughput");
             for r in mphrl::bench::env_benchmarks(window) {
                 say!("{}", r.line(reference.as_ref()));
+            }
+            for (name, sim) in &extra {
+                let label = format!("{name} ({}), 1 core", sim.describe());
+                say!(
+                    "{}",
+                    mphrl::bench::ant_setting(&label, sim, window, &[]).line(None)
+                );
             }
             say!("learning throughput");
             for r in mphrl::bench::learning_benchmarks(window) {

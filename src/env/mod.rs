@@ -3,6 +3,7 @@
 //! truth the model primitives need (the region labels); they know nothing of learning.
 
 pub mod ant;
+pub mod ant_fidelity;
 pub mod ant_maze;
 pub mod pick_place;
 pub mod point_maze;

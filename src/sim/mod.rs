@@ -7,6 +7,7 @@
 
 pub mod contact;
 pub mod lidar;
+pub mod physics;
 pub mod planar;
 pub mod sketch;
 pub mod touch;
@@ -14,6 +15,7 @@ pub mod world;
 
 pub use contact::{for_each_normal_force, BodyContactForces, ContactForces};
 pub use lidar::{Lidar, LidarConfig, RayFrame};
+pub use physics::PhysicsError;
 pub use planar::{insert_fixed_cuboid, insert_halfspace, insert_planar_box, Surface};
 pub use sketch::{body_shapes, scene, Part, Shape};
 pub use touch::{read_touch, TouchSensor};

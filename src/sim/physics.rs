@@ -1,0 +1,160 @@
+//! Physics settings a user can name and check: `faithful` (the default [`SimConfig`],
+//! MuJoCo's ant timing), `fast`, `rapier-contacts`, or a TOML file holding the keys of
+//! `[env.config.sim]` (the same keys a run's configuration takes), so a setting compared
+//! against MuJoCo with `mphrl replay --physics` can be pasted into a run as it is.
+
+use std::path::Path;
+
+use super::SimConfig;
+
+/// The named settings, in the order `mphrl bench` reports them: name, what it is.
+pub const NAMED: [(&str, &str); 3] = [
+    (
+        "faithful",
+        "dt 0.01 s x 5, 4 solver iterations, our contacts (the presets)",
+    ),
+    ("fast", "dt 0.025 s x 2 (the same 0.05 s env step)"),
+    (
+        "rapier-contacts",
+        "faithful timing with Rapier's default contacts (30 Hz, damping ratio 10, no skin)",
+    ),
+];
+
+/// A physics setting that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum PhysicsError {
+    /// Not a named setting and no such file.
+    #[error(
+        "{0}: not a physics setting (faithful, fast, rapier-contacts) nor a readable TOML file"
+    )]
+    Unknown(String),
+    /// A file that cannot be read.
+    #[error("{file}: {error}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The OS's reason.
+        error: std::io::Error,
+    },
+    /// A file whose TOML is malformed, has an unknown key or a value out of range.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// What was wrong (the key and, for a range, the allowed values).
+        message: String,
+    },
+}
+
+impl SimConfig {
+    /// The faithful setting: MuJoCo's ant timing (0.01 s × 5 per env step) with contacts
+    /// that do not bounce; what every ant preset uses.
+    pub fn faithful() -> Self {
+        Self::default()
+    }
+
+    /// The fast setting validated by `tests/ant_fidelity.rs`: dt 0.025 s × 2 (the same
+    /// 0.05 s env step), otherwise faithful.
+    pub fn fast() -> Self {
+        Self {
+            dt: 0.025,
+            substeps: 2,
+            ..Self::default()
+        }
+    }
+
+    /// The faithful timing with Rapier's default contacts (30 Hz, damping ratio 10, no
+    /// skin): the difference in speed is what our non-bouncing contacts cost. (Rapier
+    /// stiffens contacts with fixed bodies to 60 Hz by default; [`SimConfig`] gives every
+    /// contact one softness, as MuJoCo does.)
+    pub fn rapier_contacts() -> Self {
+        Self {
+            contact_frequency: 30.0,
+            contact_damping_ratio: 10.0,
+            contact_skin: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// The named setting `name` (see [`NAMED`]), if it is one.
+    pub fn named(name: &str) -> Option<Self> {
+        match name {
+            "faithful" => Some(Self::faithful()),
+            "fast" => Some(Self::fast()),
+            "rapier-contacts" => Some(Self::rapier_contacts()),
+            _ => None,
+        }
+    }
+
+    /// Parses the TOML `text` of `[env.config.sim]` keys (missing keys keep the faithful
+    /// values) and checks their ranges; errors name `file` and the key.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, PhysicsError> {
+        let invalid = |message: String| PhysicsError::Invalid {
+            file: file.to_string(),
+            message,
+        };
+        let sim: SimConfig =
+            toml::from_str(text).map_err(|e| invalid(e.to_string().trim_end().to_string()))?;
+        sim.validate().map_err(|e| invalid(e.to_string()))?;
+        Ok(sim)
+    }
+
+    /// A named setting, or else the TOML file at that path ([`SimConfig::from_toml_str`]).
+    pub fn setting(arg: &str) -> Result<Self, PhysicsError> {
+        if let Some(sim) = Self::named(arg) {
+            return Ok(sim);
+        }
+        let path = Path::new(arg);
+        if !path.is_file() {
+            return Err(PhysicsError::Unknown(arg.to_string()));
+        }
+        let text = std::fs::read_to_string(path).map_err(|error| PhysicsError::Io {
+            file: arg.to_string(),
+            error,
+        })?;
+        Self::from_toml_str(&text, arg)
+    }
+
+    /// One line: step, substeps, solver iterations and contacts.
+    pub fn describe(&self) -> String {
+        format!(
+            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m",
+            self.dt,
+            self.substeps,
+            self.solver_iterations,
+            self.contact_frequency,
+            self.contact_damping_ratio,
+            self.contact_skin
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_named_setting_is_valid_and_keeps_the_env_step() {
+        for (name, _) in NAMED {
+            let sim = SimConfig::named(name).unwrap();
+            sim.validate().unwrap();
+            assert!((sim.env_dt() - 0.05).abs() < 1e-6, "{name}");
+        }
+        assert_eq!(SimConfig::named("faithful"), Some(SimConfig::default()));
+        assert_eq!(SimConfig::named("Fast"), None);
+    }
+
+    #[test]
+    fn a_file_of_sim_keys_is_a_setting_and_bad_files_are_errors_naming_file_and_key() {
+        let sim = SimConfig::from_toml_str("dt = 0.025\nsubsteps = 2\n", "s.toml").unwrap();
+        assert_eq!(sim, SimConfig::fast());
+        let e = SimConfig::from_toml_str("dt = 0.025\nsubstep = 2\n", "s.toml").unwrap_err();
+        let m = e.to_string();
+        assert!(m.starts_with("s.toml: ") && m.contains("substep"), "{m}");
+        let e = SimConfig::from_toml_str("dt = -1.0\n", "s.toml").unwrap_err();
+        let m = e.to_string();
+        assert!(m.starts_with("s.toml: ") && m.contains("dt"), "{m}");
+        let e = SimConfig::setting("no/such/file.toml").unwrap_err();
+        assert!(e.to_string().contains("no/such/file.toml"), "{e}");
+    }
+}
