@@ -606,9 +606,14 @@ impl Run {
         self.dir.join("metrics.csv")
     }
 
+    /// The header line of this run's metrics.csv.
+    fn metrics_header(&self) -> String {
+        metrics_header(self.config.env.reward_terms())
+    }
+
     fn write_metrics_header(&self) -> Result<(), RunError> {
         let path = self.metrics_path();
-        write_atomic(&path, (METRICS_HEADER.join(",") + "\n").as_bytes())
+        write_atomic(&path, (self.metrics_header() + "\n").as_bytes())
             .map_err(|e| file_error(&path, e))
     }
 
@@ -646,6 +651,8 @@ impl Run {
             eval(|e| (e.releases[0] + e.releases[1]).to_string()),
             eval(|e| release_success_rate(e.releases).to_string()),
         ]);
+        let terms = self.config.env.reward_terms().len();
+        let row = row.chain(s.reward_terms[..terms].iter().map(|x| x.to_string()));
         let row: Vec<String> = row.collect();
         let mut f = std::fs::OpenOptions::new()
             .append(true)
@@ -659,7 +666,8 @@ impl Run {
     fn truncate_metrics(&self) -> Result<(), RunError> {
         let path = self.metrics_path();
         let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
-        let kept = metrics_through(&text, self.state.iteration, &path)?;
+        let header = self.metrics_header();
+        let kept = metrics_through(&text, self.state.iteration, &path, Some(&header))?;
         write_atomic(&path, kept.as_bytes()).map_err(|e| file_error(&path, e))
     }
 
@@ -670,19 +678,56 @@ impl Run {
     }
 }
 
+/// The header line of `metrics.csv` for an environment whose reward terms are `terms`:
+/// [`METRICS_HEADER`], then `reward_NAME` per term.
+pub fn metrics_header(terms: &[&str]) -> String {
+    let terms = terms.iter().map(|t| format!("reward_{t}"));
+    let columns: Vec<String> = METRICS_HEADER.iter().map(|c| c.to_string()).collect();
+    columns
+        .into_iter()
+        .chain(terms)
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// The header and the first `iteration` rows of `metrics.csv` (`text`, read from `path`):
 /// the rows a checkpoint at that iteration accounts for. Fewer rows are an error: the file
-/// lost rows the checkpoint counts; so is a header other than [`METRICS_HEADER`] (a run
-/// started by another version of mphrl, whose rows would not line up with new ones).
-fn metrics_through(text: &str, iteration: u64, path: &Path) -> Result<String, RunError> {
+/// lost rows the checkpoint counts. With `header` (a resume), the file's header must be
+/// it, or the one of runs started before the reward-term columns existed (exactly
+/// [`METRICS_HEADER`]), whose rows then get empty reward-term fields (nothing is lost);
+/// any other header is an error (a run started by another version of mphrl, whose rows
+/// would not line up with new ones). Without (a snapshot, which copies the file as it
+/// is), the header must begin with [`METRICS_HEADER`].
+fn metrics_through(
+    text: &str,
+    iteration: u64,
+    path: &Path,
+    header: Option<&str>,
+) -> Result<String, RunError> {
     let rows = 1 + iteration as usize;
-    let kept: Vec<&str> = text.lines().take(rows).collect();
-    let header = METRICS_HEADER.join(",");
-    if kept.first().is_some_and(|h| *h != header) {
+    let mut kept: Vec<String> = text.lines().take(rows).map(str::to_string).collect();
+    let before_terms = METRICS_HEADER.join(",");
+    let found = kept.first().cloned();
+    let expected = header.unwrap_or(&before_terms);
+    let fits = match (found.as_deref(), header) {
+        (None, _) => true,
+        (Some(h), Some(want)) if h == want => true,
+        (Some(h), Some(want)) if h == before_terms => {
+            let added = want.split(',').count() - METRICS_HEADER.len();
+            for row in &mut kept[1..] {
+                row.push_str(&",".repeat(added));
+            }
+            kept[0] = want.to_string();
+            true
+        }
+        (Some(_), Some(_)) => false,
+        (Some(h), None) => h == before_terms || h.starts_with(&(before_terms.clone() + ",")),
+    };
+    if !fits {
         return Err(file_error(
             path,
             format!(
-                "its header is not the columns this mphrl writes ({header}): the run was \
+                "its header is not the columns this mphrl writes ({expected}): the run was \
                  started by another version; continue it with that version"
             ),
         ));
@@ -737,7 +782,7 @@ pub fn snapshot(src: &Path, dest: &Path) -> Result<Snapshot, RunError> {
     let metrics_path = src.join("metrics.csv");
     let metrics =
         std::fs::read_to_string(&metrics_path).map_err(|e| file_error(&metrics_path, e))?;
-    let metrics = metrics_through(&metrics, ck.state.iteration, &metrics_path)?;
+    let metrics = metrics_through(&metrics, ck.state.iteration, &metrics_path, None)?;
     let _lock = lock_dir(dest)?;
     let mut files: Vec<(String, Vec<u8>)> = vec![
         ("config.toml".into(), ck.config.clone().into_bytes()),

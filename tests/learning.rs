@@ -467,10 +467,34 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
         "the copy keeps the checkpoint's time"
     );
     drop(run);
+    // The copy as a run started before metrics.csv had its reward-term columns: resumed,
+    // its old rows get empty reward fields and the new rows all columns.
+    let terms = config.env.reward_terms().len();
+    assert_eq!(terms, 2, "the point maze's progress and control");
+    let drop_terms = |l: &str| {
+        let f: Vec<&str> = l.split(',').collect();
+        f[..f.len() - terms].join(",")
+    };
+    let old: Vec<String> = read(copy.join("metrics.csv"))
+        .lines()
+        .map(drop_terms)
+        .collect();
+    assert_eq!(old[0], mphrl::lifelong::METRICS_HEADER.join(","));
+    std::fs::write(copy.join("metrics.csv"), old.join("\n") + "\n").unwrap();
     let mut run = Run::open(config.clone(), &copy, true).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
     drop(run);
-    assert_eq!(common::metric_rows(&whole), common::metric_rows(&copy));
+    let mut expected = common::metric_rows(&whole);
+    for row in &mut expected[1..old.len()] {
+        *row = drop_terms(row) + &",".repeat(terms);
+    }
+    assert_eq!(common::metric_rows(&copy), expected);
+    let header = read(whole.join("metrics.csv"));
+    let header = header.lines().next().unwrap();
+    assert!(
+        header.ends_with(",reward_progress,reward_control"),
+        "{header}"
+    );
     assert_eq!(read(whole.join("tasks.csv")), read(copy.join("tasks.csv")));
 
     // A checkpoint lost after more iterations: refused, the metrics kept.
@@ -1128,4 +1152,20 @@ fn gating_transfer_keeps_the_controller_of_the_previous_task() {
     let reset = end_gating(config(vec![d.clone(), d], false), "transfer-reset");
     assert_eq!(transferred, after_task_1);
     assert_ne!(reset, after_task_1);
+}
+
+#[test]
+fn the_rollout_reports_each_reward_term_per_step_and_they_sum_to_the_reward() {
+    let (mut agent, rollout, episodes) = agent_and_rollout(|_| {});
+    let m = rollout.len() as f32;
+    let reward = rollout.rewards.iter().sum::<f32>() / m;
+    let [progress_term, control, rest @ ..] = rollout.reward_terms;
+    assert!(
+        (progress_term + control - reward).abs() < 1e-5,
+        "{progress_term} + {control} vs {reward}"
+    );
+    assert!(control < 0.0, "the control cost is a cost: {control}");
+    assert_eq!(rest, [0.0, 0.0], "the point maze has two terms");
+    let stats = agent.update(&rollout, &episodes, progress(true));
+    assert_eq!(stats.reward_terms, rollout.reward_terms);
 }

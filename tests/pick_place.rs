@@ -459,8 +459,14 @@ fn pick_place_configs_and_presets_train() {
     // metrics.csv: the evaluation from the first drop every 2nd iteration, at the end.
     let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
     let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows[0], mphrl::lifelong::METRICS_HEADER);
+    let header = mphrl::lifelong::metrics_header(&mphrl::env::pick_place::REWARD_TERMS);
+    assert_eq!(rows[0].join(","), header);
     let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+    // The reward's one term, per step of each iteration's rollout.
+    let potential = col("reward_potential");
+    assert!(rows[1..]
+        .iter()
+        .all(|r| r[potential].parse::<f32>().unwrap().is_finite()));
     let (success, ret) = (col("eval_success_rate"), col("eval_mean_return"));
     assert_eq!(rows.len(), 3);
     assert!(rows[1][success].is_empty() && rows[1][ret].is_empty());

@@ -98,7 +98,8 @@ impl AntMazeConfig {
     }
 }
 
-const REWARD_TERMS: [&str; 4] = ["progress", "control", "contact", "termination"];
+/// Names of the ant maze's reward terms, in `Info::reward_terms` order.
+pub const REWARD_TERMS: [&str; 4] = ["progress", "control", "contact", "termination"];
 const SCHEMES: [LabelScheme; 5] = LabelScheme::MAZE;
 /// Number of ant bodies whose contact wrench is observed.
 const CONTACT_BODIES: usize = 9;

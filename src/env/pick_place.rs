@@ -198,7 +198,8 @@ impl PickPlaceConfig {
     }
 }
 
-const REWARD_TERMS: [&str; 1] = ["potential"];
+/// Names of the pick-and-place task's reward terms, in `Info::reward_terms` order.
+pub const REWARD_TERMS: [&str; 1] = ["potential"];
 const SCHEMES: [LabelScheme; 3] = LabelScheme::PICK_PLACE;
 /// Observation length.
 pub const OBSERVATION_DIM: usize = 81;

@@ -104,7 +104,8 @@ impl PointMazeConfig {
     }
 }
 
-const REWARD_TERMS: [&str; 2] = ["progress", "control"];
+/// Names of the point maze's reward terms, in `Info::reward_terms` order.
+pub const REWARD_TERMS: [&str; 2] = ["progress", "control"];
 const SCHEMES: [LabelScheme; 5] = LabelScheme::MAZE;
 
 /// The point-mass maze environment.

@@ -104,6 +104,15 @@ impl EnvConfig {
         }
     }
 
+    /// Names of the environment's reward terms ([`crate::env::Env::reward_terms`]).
+    pub fn reward_terms(&self) -> &'static [&'static str] {
+        match self {
+            EnvConfig::PointMaze { .. } => &crate::env::point_maze::REWARD_TERMS,
+            EnvConfig::AntMaze { .. } => &crate::env::ant_maze::REWARD_TERMS,
+            EnvConfig::PickPlace { .. } => &crate::env::pick_place::REWARD_TERMS,
+        }
+    }
+
     /// The label schemes the environment fills.
     pub fn label_schemes(&self) -> &'static [LabelScheme] {
         match self {

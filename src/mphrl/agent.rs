@@ -15,7 +15,7 @@ use super::model_primitive::{HandDesigned, Learned, ModelPrimitives, Transitions
 use super::policy::{mixture, MixturePolicy};
 use super::ppo::{self, gae, gather_columns, PpoBatch, PpoConfig, PpoLearner, PpoStats, Rollout};
 use crate::check::{self, InvalidValue};
-use crate::env::{Env, EpisodeSummary, LabelScheme, VecEnv};
+use crate::env::{Env, EpisodeSummary, LabelScheme, VecEnv, MAX_REWARD_TERMS};
 use crate::nn::{
     categorical, Adam, AdamConfig, Init, Mlp, MlpCache, MlpWorkspace, NnError, NormalizerConfig,
     RunningNormalizer,
@@ -234,6 +234,8 @@ pub struct IterationStats {
     pub gating_accuracy: f32,
     /// Learning-rate multiplier used.
     pub lr_mult: f32,
+    /// Mean of each reward term per step of the rollout ([`Rollout::reward_terms`]).
+    pub reward_terms: [f32; MAX_REWARD_TERMS],
 }
 
 /// The random streams of an agent (each seeded from the run seed and a purpose).
@@ -262,6 +264,8 @@ struct ActorSlot<'a> {
     rng: &'a mut ChaCha8Rng,
     episodes: Vec<EpisodeSummary>,
     releases: [usize; 2],
+    /// Sum of each reward term over the actor's steps.
+    reward_terms: [f64; MAX_REWARD_TERMS],
 }
 
 /// Stream numbers of the purposes (actors use `ACT + actor`).
@@ -475,6 +479,7 @@ impl Agent {
             truncated: vec![false; m],
             last_obs: DMatrix::zeros(d, n),
             releases: [0; 2],
+            reward_terms: [0.0; MAX_REWARD_TERMS],
         };
         let mut slots: Vec<ActorSlot<'_>> = r
             .obs
@@ -507,6 +512,7 @@ impl Agent {
                     rng,
                     episodes: Vec::new(),
                     releases: [0; 2],
+                    reward_terms: [0.0; MAX_REWARD_TERMS],
                 },
             )
             .collect();
@@ -536,6 +542,9 @@ impl Agent {
                 if let Some(ok) = s.step.info.release {
                     slot.releases[usize::from(ok)] += 1;
                 }
+                for (sum, x) in slot.reward_terms.iter_mut().zip(s.step.info.reward_terms) {
+                    *sum += f64::from(x);
+                }
                 if let Some(mask) = s.step.info.labels.mask(scheme) {
                     slot.labels[t * kl..(t + 1) * kl].copy_from_slice(mask);
                 }
@@ -551,12 +560,18 @@ impl Agent {
             slot.last_obs.copy_from_slice(actor.observation());
         });
         let mut episodes = Vec::new();
+        // Summed in actor order: the same figures whatever the thread count.
+        let mut terms = [0.0f64; MAX_REWARD_TERMS];
         for s in slots {
             episodes.extend(s.episodes);
             for (total, n) in r.releases.iter_mut().zip(s.releases) {
                 *total += n;
             }
+            for (total, x) in terms.iter_mut().zip(s.reward_terms) {
+                *total += x;
+            }
         }
+        r.reward_terms = terms.map(|t| (t / m.max(1) as f64) as f32);
         (r, episodes)
     }
 
@@ -788,6 +803,7 @@ impl Agent {
             gating_loss,
             gating_accuracy,
             lr_mult,
+            reward_terms: rollout.reward_terms,
         }
     }
 }

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::policy::{mixture, resize, MixturePolicy, PolicyGrad};
 use crate::check::{self, InvalidValue};
+use crate::env::MAX_REWARD_TERMS;
 use crate::nn::{Adam, Mlp, MlpCache};
 
 /// The PPO hyperparameters (the paper's Table 1; one line each).
@@ -124,6 +125,9 @@ pub struct Rollout {
     /// Release attempts that ended in the rollout: failed, successful
     /// ([`crate::env::Info::release`]; zero outside pick-and-place).
     pub releases: [usize; 2],
+    /// Mean of each reward term per step over the N·T steps, in
+    /// [`crate::env::Env::reward_terms`] order (unused entries 0).
+    pub reward_terms: [f32; MAX_REWARD_TERMS],
 }
 
 impl Rollout {
