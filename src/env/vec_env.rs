@@ -8,7 +8,8 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
+use std::sync::Mutex;
+
 
 use serde::{Deserialize, Serialize};
 
@@ -260,6 +261,10 @@ impl<E: Env> VecEnv<E> {
     /// (on the configured threads). Each call may step its actor any number of times;
     /// what it computes depends only on its actor and its state, so results do not
     /// depend on the thread count.
+    ///
+    /// With T threads the actors are cut into T contiguous groups and thread t of the pool
+    /// always runs group t (a rayon broadcast, no work stealing): an actor stays on one
+    /// thread for the whole run, with its environment warm in that core's caches.
     pub fn par_actors<S: Send>(
         &mut self,
         state: &mut [S],
@@ -272,17 +277,36 @@ impl<E: Env> VecEnv<E> {
             }
             return;
         }
-        let (actors, f) = (&mut self.actors, &f);
-        let mut run = move || {
-            actors
-                .par_iter_mut()
-                .zip(state.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (a, s))| f(i, a, s))
+        let threads = match &self.pool {
+            Some(pool) => pool.current_num_threads(),
+            None => rayon::current_num_threads(),
+        };
+        let per = self.actors.len().div_ceil(threads.max(1));
+        // One group per thread; each lock is only ever taken by its own thread.
+        let groups: Vec<Mutex<(usize, &mut [Actor<E>], &mut [S])>> = self
+            .actors
+            .chunks_mut(per)
+            .zip(state.chunks_mut(per))
+            .enumerate()
+            .map(|(g, (a, s))| Mutex::new((g * per, a, s)))
+            .collect();
+        let run = |ctx: rayon::BroadcastContext<'_>| {
+            let Some(group) = groups.get(ctx.index()) else {
+                return;
+            };
+            let mut group = group.lock().expect("no thread panicked holding it");
+            let (start, actors, states) = &mut *group;
+            for (j, (a, s)) in actors.iter_mut().zip(states.iter_mut()).enumerate() {
+                f(*start + j, a, s);
+            }
         };
         match &self.pool {
-            Some(pool) => pool.install(run),
-            None => run(),
+            Some(pool) => {
+                pool.broadcast(run);
+            }
+            None => {
+                rayon::broadcast(run);
+            }
         }
     }
 
