@@ -150,6 +150,10 @@ impl<E: Env> Actor<E> {
     }
 }
 
+/// A thread's share of [`VecEnv::par_actors`]: the index of its first actor, its actors
+/// and their states.
+type ActorGroup<'a, E, S> = (usize, &'a mut [Actor<E>], &'a mut [S]);
+
 /// A vector of environments stepped in parallel with automatic resets.
 pub struct VecEnv<E: Env> {
     actors: Vec<Actor<E>>,
@@ -283,7 +287,7 @@ impl<E: Env> VecEnv<E> {
         };
         let per = self.actors.len().div_ceil(threads.max(1));
         // One group per thread; each lock is only ever taken by its own thread.
-        let groups: Vec<Mutex<(usize, &mut [Actor<E>], &mut [S])>> = self
+        let groups: Vec<Mutex<ActorGroup<'_, E, S>>> = self
             .actors
             .chunks_mut(per)
             .zip(state.chunks_mut(per))
