@@ -656,3 +656,92 @@ fn bad_start_drops_are_errors_naming_the_file_and_key() {
         assert_eq!(TrainConfig::from_toml_str(&c.to_toml(), "c").unwrap(), c);
     }
 }
+
+/// The longest run of control steps in which the stage did not advance, over the expert's
+/// episode of `task` from `seed` with `config`, and whether it succeeded.
+fn expert_longest_stall(task: PickPlaceTask, config: &PickPlaceConfig, seed: u64) -> (usize, bool) {
+    let (mut last, mut at, mut longest, mut t) = ((0, 0), 0, 0, 0);
+    let run = run_expert(task, config, seed, |env, _, _| {
+        t += 1;
+        let now = (
+            env.drops_done(),
+            env.stage().map_or(usize::MAX, Stage::index),
+        );
+        if now > last {
+            (last, at) = (now, t);
+        }
+        longest = longest.max(t - at);
+    });
+    (longest, run.success)
+}
+
+#[test]
+fn the_stall_rule_truncates_only_episodes_whose_stage_stops_advancing() {
+    // The scripted expert waits at most 379 steps between stage advances (measured over
+    // these 32 episodes): under a 500-step stall rule it succeeds from every start drop
+    // of every task, under a 100-step one it is cut off.
+    let mut worst = 0;
+    for start in [StartDrop::First, StartDrop::Uniform] {
+        for task in PickPlaceTask::all() {
+            for seed in 0..2 {
+                let with = |stall_steps| PickPlaceConfig {
+                    start_drop: start.clone(),
+                    stall_steps,
+                    ..config()
+                };
+                let (longest, ok) = expert_longest_stall(task, &with(0), seed);
+                assert!(ok, "{} seed {seed}", task.name());
+                worst = worst.max(longest);
+                let (_, ok) = expert_longest_stall(task, &with(500), seed);
+                assert!(ok, "{} seed {seed}: stalled {longest} steps", task.name());
+            }
+        }
+    }
+    assert!(
+        (300..500).contains(&worst),
+        "the expert's longest stall {worst}"
+    );
+    let short = PickPlaceConfig {
+        stall_steps: 100,
+        ..config()
+    };
+    let task = PickPlaceTask::new(0).unwrap();
+    let run = run_expert(task, &short, 0, |_, _, _| {});
+    assert!(
+        !run.success && run.steps < config().horizon,
+        "{} steps",
+        run.steps
+    );
+
+    // An arm that holds still never advances: truncated at exactly the stall, not before;
+    // a state saved half-way resumes to the same step.
+    let cfg = PickPlaceConfig {
+        stall_steps: 60,
+        ..config()
+    };
+    let mut env = PickPlace::new(task, cfg.clone());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(3, &mut obs);
+    let hold = [0.0, 0.0, 0.0, 0.0, -1.0];
+    let mut saved = None;
+    let mut ended = None;
+    for t in 1..=200 {
+        let s = env.step(&hold, &mut obs);
+        assert_eq!(env.stage(), Some(Stage::ReachAbove), "step {t}");
+        if t == 30 {
+            saved = Some(env.save_state());
+        }
+        if s.terminated || s.truncated {
+            assert!(s.truncated && !s.terminated);
+            ended = Some(t);
+            break;
+        }
+    }
+    assert_eq!(ended, Some(60));
+    let mut again = PickPlace::new(task, cfg);
+    again.load_state(&saved.unwrap()).unwrap();
+    let steps = (31..=200)
+        .find(|_| again.step(&hold, &mut obs).truncated)
+        .unwrap();
+    assert_eq!(steps, 60);
+}

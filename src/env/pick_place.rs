@@ -165,6 +165,11 @@ pub struct PickPlaceConfig {
     /// Level-1 targets over the other box's actual x instead of the slot's (a departure
     /// from the authors: see [`PickPlace::target`]).
     pub level1_over_box: bool,
+    /// The stall rule: truncate an episode after this many control steps in which the
+    /// stage did not advance (a later stage of the current drop, or a completed drop);
+    /// 0 never does (the authors' episodes run to the horizon). A departure from the
+    /// authors, for more release attempts per iteration: see README, 8-Pickup&Place.
+    pub stall_steps: usize,
 }
 
 impl Default for PickPlaceConfig {
@@ -184,6 +189,7 @@ impl Default for PickPlaceConfig {
             start_drop: StartDrop::First,
             settle_steps: 10,
             level1_over_box: false,
+            stall_steps: 0,
         }
     }
 }
@@ -194,7 +200,8 @@ impl PickPlaceConfig {
         check::in_range("horizon", self.horizon, 1, super::MAX_HORIZON)?;
         self.sim.validate().map_err(|e| e.within("sim"))?;
         check::in_range("joint_noise", self.joint_noise, 0.0, 1.0)?;
-        check::in_range("box_noise", self.box_noise, 0.0, 0.1)
+        check::in_range("box_noise", self.box_noise, 0.0, 0.1)?;
+        check::in_range("stall_steps", self.stall_steps, 0, super::MAX_HORIZON)
     }
 }
 
@@ -224,6 +231,8 @@ pub struct PickPlace {
     progress: Progress,
     potential: f32,
     steps: usize,
+    /// The step at which the stage last advanced (or the episode started).
+    advanced_at: usize,
 }
 
 impl PickPlace {
@@ -254,6 +263,7 @@ impl PickPlace {
             progress: Progress { next: 0, stage: 0 },
             potential: 0.0,
             steps: 0,
+            advanced_at: 0,
         };
         env.update_progress();
         env
@@ -342,7 +352,7 @@ impl PickPlace {
             next: start,
             stage: 0,
         };
-        self.steps = 0;
+        (self.steps, self.advanced_at) = (0, 0);
         self.update_progress();
     }
 
@@ -542,6 +552,11 @@ impl Env for PickPlace {
             None
         };
         let success = self.current_drop().is_none();
+        if (self.progress.next, self.progress.stage) > (was.next, was.stage) {
+            self.advanced_at = self.steps;
+        }
+        let stall = self.config.stall_steps;
+        let stalled = stall > 0 && self.steps - self.advanced_at >= stall;
         self.observe(obs);
         let g = self.stacker.grasp_site();
         let v = self.current_drop().map_or([0.0; 2], |d| {
@@ -550,7 +565,7 @@ impl Env for PickPlace {
         Step {
             reward,
             terminated: success,
-            truncated: !success && self.steps >= self.config.horizon,
+            truncated: !success && (self.steps >= self.config.horizon || stalled),
             info: Info {
                 success,
                 failure: None,
@@ -570,14 +585,25 @@ impl Env for PickPlace {
             &self.progress,
             self.potential,
             self.steps,
+            self.advanced_at,
         ))
         .expect("the world serializes")
     }
 
+    /// Also reads the states saved before the stall rule existed (no `advanced_at`: the
+    /// stage then counts as having advanced at the saved step).
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), EnvStateError> {
-        let (world, progress, potential, steps): (Vec<u8>, Progress, f32, usize) =
-            postcard::from_bytes(bytes)
-                .map_err(|e| EnvStateError(format!("pick and place: {e}")))?;
+        type Saved = (Vec<u8>, Progress, f32, usize);
+        let (saved, advanced_at): (Saved, Option<usize>) =
+            match postcard::from_bytes::<(Vec<u8>, Progress, f32, usize, usize)>(bytes) {
+                Ok((w, p, v, s, a)) => ((w, p, v, s), Some(a)),
+                Err(_) => (
+                    postcard::from_bytes(bytes)
+                        .map_err(|e| EnvStateError(format!("pick and place: {e}")))?,
+                    None,
+                ),
+            };
+        let (world, progress, potential, steps) = saved;
         if progress.next > self.task.drops().len() || progress.stage >= NUM_STAGES {
             return Err(EnvStateError(format!(
                 "pick and place: drop {} stage {} does not fit {}",
@@ -586,12 +612,56 @@ impl Env for PickPlace {
                 self.task.name()
             )));
         }
+        let advanced_at = advanced_at.unwrap_or(steps);
+        if advanced_at > steps {
+            return Err(EnvStateError(format!(
+                "pick and place: the stage advanced at step {advanced_at}, after step {steps}"
+            )));
+        }
         self.stacker.load_state(&world)?;
         (self.progress, self.potential, self.steps) = (progress, potential, steps);
+        self.advanced_at = advanced_at;
         Ok(())
     }
 
     fn shapes(&self) -> Vec<crate::sim::Shape> {
         crate::sim::body_shapes(self.stacker.world())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_saved_before_the_stall_rule_still_load_and_continue_the_same() {
+        let task = PickPlaceTask::new(0).unwrap();
+        let mut env = PickPlace::new(task, PickPlaceConfig::default());
+        let mut obs = vec![0.0; OBSERVATION_DIM];
+        env.reset(1, &mut obs);
+        let action = [0.3, -0.2, 0.1, 0.0, 0.5];
+        for _ in 0..20 {
+            env.step(&action, &mut obs);
+        }
+        // The format of earlier versions: no `advanced_at`.
+        let legacy = postcard::to_stdvec(&(
+            env.stacker.save_state(),
+            &env.progress,
+            env.potential,
+            env.steps,
+        ))
+        .unwrap();
+        let mut old = PickPlace::new(task, PickPlaceConfig::default());
+        old.load_state(&legacy).unwrap();
+        assert_eq!((old.steps, old.advanced_at), (20, 20));
+        let mut now = PickPlace::new(task, PickPlaceConfig::default());
+        now.load_state(&env.save_state()).unwrap();
+        let (mut a, mut b) = (obs.clone(), obs.clone());
+        for _ in 0..20 {
+            let (x, y) = (old.step(&action, &mut a), now.step(&action, &mut b));
+            assert_eq!(x.reward.to_bits(), y.reward.to_bits());
+            assert_eq!(a, b);
+        }
+        assert!(old.load_state(&legacy[..legacy.len() - 3]).is_err());
     }
 }

@@ -10,7 +10,6 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Mutex;
 
-
 use serde::{Deserialize, Serialize};
 
 use super::{Env, EnvStateError, Labels, Step};
