@@ -478,7 +478,10 @@ impl Run {
                 budget: lc.task_budget,
             };
             let (rollout, episodes) = self.agent.collect(&mut envs);
-            let stats = self.agent.update(&rollout, &episodes, progress);
+            // The update on the actors' threads (its subpolicies and value network in
+            // parallel; the numbers do not depend on the thread count).
+            let agent = &mut self.agent;
+            let stats = envs.install(|| agent.update(&rollout, &episodes, progress));
             let steps = rollout.len() as u64;
             let s = &mut self.state;
             s.task_timesteps += steps;

@@ -149,6 +149,15 @@ impl<E: Env> Actor<E> {
     }
 }
 
+thread_local! {
+    /// A pool of one thread, for [`VecEnv::install`] with one thread: rayon work inside
+    /// then runs sequentially instead of spreading over the global pool.
+    static ONE_THREAD: rayon::ThreadPool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+}
+
 /// A thread's share of [`VecEnv::par_actors`]: the index of its first actor, its actors
 /// and their states.
 type ActorGroup<'a, E, S> = (usize, &'a mut [Actor<E>], &'a mut [S]);
@@ -310,6 +319,17 @@ impl<E: Env> VecEnv<E> {
             None => {
                 rayon::broadcast(run);
             }
+        }
+    }
+
+    /// Runs `f` on the VecEnv's threads (its pool, or rayon's global pool; on the calling
+    /// thread alone with one thread), so that the rayon work inside `f`, such as the
+    /// agent's update, uses the same threads as the actors.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match (&self.pool, self.threads) {
+            (Some(pool), _) => pool.install(f),
+            (None, Some(1)) => ONE_THREAD.with(|pool| pool.install(f)),
+            (None, _) => f(),
         }
     }
 

@@ -5,6 +5,7 @@
 
 use nalgebra::DMatrix;
 use rand::Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::nn::{categorical, gaussian, Init, Mlp, MlpCache, MlpWorkspace, NnError};
@@ -94,16 +95,30 @@ impl MixturePolicy {
     ) {
         let n = x.ncols();
         caches.resize_with(self.len(), MlpCache::default);
+        // Each subpolicy on its own rayon task (the same arithmetic whatever the threads).
+        let rows: Vec<Vec<f32>> = self
+            .subpolicies
+            .par_iter()
+            .zip(caches.par_iter_mut())
+            .enumerate()
+            .map(|(k, (net, cache))| {
+                net.forward(x, cache);
+                let means = cache.output();
+                (0..n)
+                    .map(|i| {
+                        gaussian::log_prob(
+                            actions.column(i).as_slice(),
+                            means.column(i).as_slice(),
+                            &self.log_std[k],
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
         resize(log_n, self.len(), n);
-        for (k, (net, cache)) in self.subpolicies.iter().zip(caches.iter_mut()).enumerate() {
-            net.forward(x, cache);
-            let means = cache.output();
-            for i in 0..n {
-                log_n[(k, i)] = gaussian::log_prob(
-                    actions.column(i).as_slice(),
-                    means.column(i).as_slice(),
-                    &self.log_std[k],
-                );
+        for (k, row) in rows.iter().enumerate() {
+            for (i, v) in row.iter().enumerate() {
+                log_n[(k, i)] = *v;
             }
         }
     }
@@ -128,43 +143,52 @@ impl MixturePolicy {
             log_std: d_log_std,
             d_mean,
         } = grad;
-        resize(d_mean, ad, n);
-        for (k, net) in self.subpolicies.iter().enumerate() {
-            d_mean.fill(0.0);
-            let mut any = false;
-            {
-                let means = caches[k].output();
-                for i in 0..n {
-                    let scale = w[i] * responsibilities[(k, i)];
-                    if scale == 0.0 {
-                        continue;
+        // Each subpolicy on its own rayon task, with its own buffers: the same arithmetic
+        // whatever the threads.
+        self.subpolicies
+            .par_iter()
+            .zip(caches.par_iter_mut())
+            .zip(grads.par_iter_mut())
+            .zip(d_log_std.par_iter_mut())
+            .zip(d_mean.par_iter_mut())
+            .enumerate()
+            .for_each(|(k, ((((net, cache), grad), d_log_std), d_mean))| {
+                resize(d_mean, ad, n);
+                d_mean.fill(0.0);
+                let mut any = false;
+                {
+                    let means = cache.output();
+                    for i in 0..n {
+                        let scale = w[i] * responsibilities[(k, i)];
+                        if scale == 0.0 {
+                            continue;
+                        }
+                        any = true;
+                        gaussian::log_prob_grad(
+                            actions.column(i).as_slice(),
+                            means.column(i).as_slice(),
+                            &self.log_std[k],
+                            scale,
+                            d_mean.column_mut(i).as_mut_slice(),
+                            d_log_std,
+                        );
                     }
-                    any = true;
-                    gaussian::log_prob_grad(
-                        actions.column(i).as_slice(),
-                        means.column(i).as_slice(),
-                        &self.log_std[k],
-                        scale,
-                        d_mean.column_mut(i).as_mut_slice(),
-                        &mut d_log_std[k],
-                    );
                 }
-            }
-            if any {
-                net.backward(&mut caches[k], &*d_mean, &mut grads[k], None);
-            }
-        }
+                if any {
+                    net.backward(cache, &*d_mean, grad, None);
+                }
+            });
     }
 }
 
-/// Gradient buffers of a [`MixturePolicy`], reused across minibatches.
 #[derive(Clone, Debug)]
 pub struct PolicyGrad {
     /// Per subpolicy, the flat gradient of its network.
     pub nets: Vec<Vec<f32>>,
     /// Per subpolicy, the gradient of its log-std.
     pub log_std: Vec<Vec<f32>>,
-    d_mean: DMatrix<f32>,
+    /// Per subpolicy, ∂L/∂μ_k (`act_dim × n`), a buffer of the backward pass.
+    d_mean: Vec<DMatrix<f32>>,
 }
 
 impl PolicyGrad {
@@ -177,7 +201,7 @@ impl PolicyGrad {
                 .map(|p| vec![0.0; p.num_params()])
                 .collect(),
             log_std: policy.log_std.iter().map(|l| vec![0.0; l.len()]).collect(),
-            d_mean: DMatrix::zeros(0, 0),
+            d_mean: vec![DMatrix::zeros(0, 0); policy.len()],
         }
     }
 

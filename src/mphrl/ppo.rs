@@ -273,7 +273,14 @@ pub fn update(
 ) -> PpoStats {
     let m = batch.old_log_pi.len();
     let mb = config.minibatch_size().min(m);
-    let k = learner.policy.len();
+    let PpoLearner {
+        policy,
+        policy_opt,
+        log_std_opt,
+        value,
+        value_opt,
+    } = learner;
+    let k = policy.len();
     let mut order: Vec<usize> = (0..m).collect();
     let mut adv = batch.advantages.to_vec();
     normalize_advantages(&mut adv);
@@ -288,8 +295,8 @@ pub fn update(
     let mut log_pi = Vec::new();
     let mut caches = Vec::new();
     let mut value_cache = MlpCache::default();
-    let mut grad = PolicyGrad::new(learner.policy);
-    let mut value_grad = vec![0.0; learner.value.num_params()];
+    let mut grad = PolicyGrad::new(policy);
+    let mut value_grad = vec![0.0; value.num_params()];
     let mut w = vec![0.0; mb];
 
     let mut stats = PpoStats::default();
@@ -300,69 +307,69 @@ pub fn update(
             gather_columns(batch.x, idx, &mut x);
             gather_columns(batch.actions, idx, &mut act);
             gather_columns(batch.log_gating, idx, &mut log_g);
-            learner
-                .policy
-                .log_densities(&x, &act, &mut caches, &mut log_n);
-            mixture(&log_g, &log_n, &mut log_pi, &mut resp);
-
-            // Clipped surrogate: L = −mean(min(r·A, clip(r)·A)); dL/dlog π = −r·A/B where
-            // the unclipped term is the minimum, else 0.
-            let (mut loss, mut kl, mut clipped, mut active) = (0.0, 0.0, 0.0, 0usize);
-            for (j, &i) in idx.iter().enumerate() {
-                let use_it = batch.policy_mask.is_none_or(|mask| mask[i]);
-                let log_r = log_pi[j] - batch.old_log_pi[i];
-                let r = log_r.exp();
-                let a = adv[i];
-                kl += (r - 1.0) - log_r;
-                clipped += ((r - 1.0).abs() > clip) as u8 as f32;
-                if !use_it {
-                    w[j] = 0.0;
-                    continue;
-                }
-                active += 1;
-                let unclipped = r * a;
-                let clipped_obj = r.clamp(1.0 - clip, 1.0 + clip) * a;
-                loss -= unclipped.min(clipped_obj);
-                w[j] = if unclipped <= clipped_obj {
-                    -unclipped
-                } else {
-                    0.0
-                };
-            }
-            let scale = 1.0 / active.max(1) as f32;
-            w.iter_mut().for_each(|x| *x *= scale);
-            grad.zero();
-            learner
-                .policy
-                .backward(&mut caches, &act, &resp, &w[..idx.len()], &mut grad);
-            for s in 0..k {
-                let sub = &mut learner.policy.subpolicies[s];
-                learner.policy_opt[s].step(sub.params_mut(), &grad.nets[s], lr);
-                learner.log_std_opt[s].step(&mut learner.policy.log_std[s], &grad.log_std[s], lr);
-            }
-
-            // Value regression: c1 · mean((V − R)²).
-            learner.value.forward(&x, &mut value_cache);
             let b = idx.len() as f32;
-            let mut d_v = DMatrix::zeros(1, idx.len());
-            let mut vloss = 0.0;
-            for (j, &i) in idx.iter().enumerate() {
-                let e = value_cache.output()[(0, j)] - batch.returns[i];
-                vloss += e * e / b;
-                d_v[(0, j)] = 2.0 * config.value_coef * e / b;
-            }
-            value_grad.fill(0.0);
-            learner
-                .value
-                .backward(&mut value_cache, &d_v, &mut value_grad, None);
-            learner
-                .value_opt
-                .step(learner.value.params_mut(), &value_grad, lr);
+            let x = &x;
+            // The subpolicies and the value network share no parameter: the two updates
+            // run side by side, each with the arithmetic it has alone.
+            let policy_step = || {
+                policy.log_densities(x, &act, &mut caches, &mut log_n);
+                mixture(&log_g, &log_n, &mut log_pi, &mut resp);
 
-            stats.policy_loss += loss * scale;
+                // Clipped surrogate: L = −mean(min(r·A, clip(r)·A)); dL/dlog π = −r·A/B
+                // where the unclipped term is the minimum, else 0.
+                let (mut loss, mut kl, mut clipped, mut active) = (0.0, 0.0, 0.0, 0usize);
+                for (j, &i) in idx.iter().enumerate() {
+                    let use_it = batch.policy_mask.is_none_or(|mask| mask[i]);
+                    let log_r = log_pi[j] - batch.old_log_pi[i];
+                    let r = log_r.exp();
+                    let a = adv[i];
+                    kl += (r - 1.0) - log_r;
+                    clipped += ((r - 1.0).abs() > clip) as u8 as f32;
+                    if !use_it {
+                        w[j] = 0.0;
+                        continue;
+                    }
+                    active += 1;
+                    let unclipped = r * a;
+                    let clipped_obj = r.clamp(1.0 - clip, 1.0 + clip) * a;
+                    loss -= unclipped.min(clipped_obj);
+                    w[j] = if unclipped <= clipped_obj {
+                        -unclipped
+                    } else {
+                        0.0
+                    };
+                }
+                let scale = 1.0 / active.max(1) as f32;
+                w.iter_mut().for_each(|x| *x *= scale);
+                grad.zero();
+                policy.backward(&mut caches, &act, &resp, &w[..idx.len()], &mut grad);
+                for s in 0..k {
+                    policy_opt[s].step(policy.subpolicies[s].params_mut(), &grad.nets[s], lr);
+                    log_std_opt[s].step(&mut policy.log_std[s], &grad.log_std[s], lr);
+                }
+                (loss * scale, kl / b, clipped / b)
+            };
+            // Value regression: c1 · mean((V − R)²).
+            let value_step = || {
+                value.forward(x, &mut value_cache);
+                let mut d_v = DMatrix::zeros(1, idx.len());
+                let mut vloss = 0.0;
+                for (j, &i) in idx.iter().enumerate() {
+                    let e = value_cache.output()[(0, j)] - batch.returns[i];
+                    vloss += e * e / b;
+                    d_v[(0, j)] = 2.0 * config.value_coef * e / b;
+                }
+                value_grad.fill(0.0);
+                value.backward(&mut value_cache, &d_v, &mut value_grad, None);
+                value_opt.step(value.params_mut(), &value_grad, lr);
+                vloss
+            };
+            let ((loss, kl, clipped), vloss) = rayon::join(policy_step, value_step);
+
+            stats.policy_loss += loss;
             stats.value_loss += vloss;
-            stats.approx_kl += kl / b;
-            stats.clip_fraction += clipped / b;
+            stats.approx_kl += kl;
+            stats.clip_fraction += clipped;
             updates += 1;
         }
     }
