@@ -807,6 +807,22 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
     let learned =
         mphrl::mphrl::Learned::load(&out_file, env.observation_dim(), env.action_dim()).unwrap();
     assert_eq!(learned.nets.len(), 4);
+    // Scored again from the file, also on a maze task's states.
+    let out = mphrl(&[
+        "learn-primitives",
+        "--eval",
+        out_file.to_str().unwrap(),
+        "--eval-steps",
+        "500",
+        "--eval-mazes",
+        "mazes/l-maze.toml",
+    ]);
+    let text = stdout(&out);
+    assert!(
+        text.contains("held-out score (500 random-action steps per direction)")
+            && text.contains("in the 1 maze(s) given (500 random-action steps each"),
+        "{text}"
+    );
     let zero = scratch("no-primitives.json");
     let out = mphrl(&[
         "learn-primitives",

@@ -855,6 +855,25 @@ fn the_held_out_primitive_score_is_perfect_for_exact_primitives_and_chance_for_s
     assert_eq!(y.labels, x.labels);
     // Primitives that use the labels, not the inputs, do not notice.
     assert_eq!(y.score(&exact, &next_std, &mut rng).accuracy, 1.0);
+
+    // The same measure on a maze task's states: random actions from the L-Maze's start,
+    // labelled by its corridors (E first, then N).
+    use mphrl::experiment::primitives::maze_experience;
+    let (m, next_std) = maze_experience(&build, &[maze("l-maze.toml")], 3000, 1).unwrap();
+    assert_eq!(m.obs.len(), 3000 * 10);
+    let score = m.score(&exact, &next_std, &mut rng);
+    assert_eq!(score.accuracy, 1.0, "{score:?}");
+    let [e, n, w, s] = [0, 1, 2, 3].map(|k| score.per_label[k].0);
+    assert!(
+        e > 1000 && w + s == 0 && e + n == 3000,
+        "{:?}",
+        score.per_label
+    );
+    let err = maze_experience(&build, &["no/such/maze.toml"], 10, 1)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("no/such/maze.toml"), "{err}");
 }
 
 #[test]

@@ -128,6 +128,12 @@ enum Command {
         /// Held-out random-action transitions per direction for the score.
         #[arg(long, default_value_t = 6000)]
         eval_steps: usize,
+        /// Also score the primitives on random-action transitions in these mazes (from
+        /// each maze's start, `--eval-steps` per maze), labelled by the maze's corridors:
+        /// the states of a lifelong run's tasks, whose goal direction does not point along
+        /// the corridor as it does in a corridor environment.
+        #[arg(long, num_args = 1..)]
+        eval_mazes: Vec<PathBuf>,
         /// Prediction loss: `weighted` (each dimension by the next states' variance, the
         /// paper) or `unweighted` (raw squared error, the authors' code).
         #[arg(long, default_value = "weighted")]
@@ -442,6 +448,7 @@ fn run(cli: Cli) -> Result<()> {
             eval,
             steps,
             eval_steps,
+            eval_mazes,
             loss,
             raw_inputs,
             seed,
@@ -463,6 +470,7 @@ fn run(cli: Cli) -> Result<()> {
                 eval.as_deref(),
                 config,
                 eval_steps,
+                &eval_mazes,
                 seed,
             )
         }
@@ -577,11 +585,12 @@ fn learn_primitives(
     eval: Option<&Path>,
     mut config: LearnPrimitivesConfig,
     eval_steps: usize,
+    eval_mazes: &[PathBuf],
     seed: u64,
 ) -> Result<()> {
     use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
     use mphrl::experiment::primitives::{
-        corridor_experience, learn_corridor_primitives, DIRECTIONS,
+        corridor_experience, learn_corridor_primitives, maze_experience, PrimitiveScore, DIRECTIONS,
     };
     use mphrl::mphrl::model_primitive::Learned;
     use mphrl::mphrl::PpoConfig;
@@ -638,18 +647,21 @@ fn learn_primitives(
     let (experience, next_std) = corridor_experience(&*build, eval_steps, seed ^ 0x4E1D)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let score = experience.score(&learned, &next_std, &mut rng);
+    let per_direction = |score: &PrimitiveScore| {
+        for (dir, (n, acc, margin)) in DIRECTIONS.iter().zip(&score.per_label) {
+            say!(
+                "  {}: {n} states, {:.1} %, margin {margin:.2} nats",
+                dir.to_uppercase(),
+                100.0 * acc
+            );
+        }
+    };
     say!(
         "held-out score ({eval_steps} random-action steps per direction): the right primitive is the most likely on {:.1} % of states, margin {:.2} nats",
         100.0 * score.accuracy,
         score.margin
     );
-    for (dir, (n, acc, margin)) in DIRECTIONS.iter().zip(&score.per_label) {
-        say!(
-            "  {}: {n} states, {:.1} %, margin {margin:.2} nats",
-            dir.to_uppercase(),
-            100.0 * acc
-        );
-    }
+    per_direction(&score);
     // In a corridor environment the goal direction points along the corridor, a cue a
     // maze does not offer: the score without it.
     let cue_free = experience.with_uninformative(&[rays, rays + 1], &mut rng);
@@ -660,6 +672,18 @@ fn learn_primitives(
         score.margin,
         100.0 / DIRECTIONS.len() as f64
     );
+    if !eval_mazes.is_empty() {
+        let (experience, next_std) =
+            maze_experience(&*build, eval_mazes, eval_steps, seed ^ 0x3A2E)?;
+        let score = experience.score(&learned, &next_std, &mut rng);
+        say!(
+            "in the {} maze(s) given ({eval_steps} random-action steps each from the start): {:.1} % of states, margin {:.2} nats",
+            eval_mazes.len(),
+            100.0 * score.accuracy,
+            score.margin
+        );
+        per_direction(&score);
+    }
     Ok(())
 }
 

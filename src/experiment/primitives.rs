@@ -120,36 +120,57 @@ pub fn corridor_experience(
     steps: usize,
     seed: u64,
 ) -> Result<(Experience, Vec<f32>), LearnError> {
+    let files: Vec<String> = DIRECTIONS
+        .iter()
+        .flat_map(|dir| {
+            (1..=ENVIRONMENTS_PER_DIRECTION).map(move |i| format!("mazes/corridors/{dir}-{i}.toml"))
+        })
+        .collect();
+    maze_experience(
+        build,
+        &files,
+        steps.div_ceil(ENVIRONMENTS_PER_DIRECTION),
+        seed,
+    )
+}
+
+/// `steps` transitions of uniformly random actions in each of the mazes `files` (in turn,
+/// environments built by `build`, episodes from the maze's start seeded from `seed`), with
+/// the corridor labels of their states; and the per-dimension std of the next states.
+pub fn maze_experience(
+    build: &dyn Fn(Maze) -> Box<dyn Env>,
+    files: &[impl AsRef<std::path::Path>],
+    steps: usize,
+    seed: u64,
+) -> Result<(Experience, Vec<f32>), LearnError> {
     use rand::{RngExt, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xE7A1);
     let mut x = Experience::default();
-    for dir in DIRECTIONS {
-        for i in 1..=ENVIRONMENTS_PER_DIRECTION {
-            let mut env = build(Maze::from_file(format!("mazes/corridors/{dir}-{i}.toml"))?);
-            let (d, a) = (env.observation_dim(), env.action_dim());
-            x.dims = (d, a);
-            let (mut obs, mut next) = (vec![0.0; d], vec![0.0; d]);
-            let mut action = vec![0.0; a];
-            env.reset(rng.random(), &mut obs);
-            for _ in 0..steps.div_ceil(ENVIRONMENTS_PER_DIRECTION) {
-                let labels = env.labels();
-                action
-                    .iter_mut()
-                    .for_each(|v| *v = rng.random_range(-1.0..=1.0));
-                let step = env.step(&action, &mut next);
-                x.obs.extend_from_slice(&obs);
-                x.actions.extend_from_slice(&action);
-                x.next_obs.extend_from_slice(&next);
-                x.labels.extend_from_slice(
-                    labels
-                        .mask(LabelScheme::Corridor)
-                        .expect("maze environments label corridors"),
-                );
-                if step.terminated || step.truncated {
-                    env.reset(rng.random(), &mut obs);
-                } else {
-                    std::mem::swap(&mut obs, &mut next);
-                }
+    for file in files {
+        let mut env = build(Maze::from_file(file)?);
+        let (d, a) = (env.observation_dim(), env.action_dim());
+        x.dims = (d, a);
+        let (mut obs, mut next) = (vec![0.0; d], vec![0.0; d]);
+        let mut action = vec![0.0; a];
+        env.reset(rng.random(), &mut obs);
+        for _ in 0..steps {
+            let labels = env.labels();
+            action
+                .iter_mut()
+                .for_each(|v| *v = rng.random_range(-1.0..=1.0));
+            let step = env.step(&action, &mut next);
+            x.obs.extend_from_slice(&obs);
+            x.actions.extend_from_slice(&action);
+            x.next_obs.extend_from_slice(&next);
+            x.labels.extend_from_slice(
+                labels
+                    .mask(LabelScheme::Corridor)
+                    .expect("maze environments label corridors"),
+            );
+            if step.terminated || step.truncated {
+                env.reset(rng.random(), &mut obs);
+            } else {
+                std::mem::swap(&mut obs, &mut next);
             }
         }
     }
