@@ -1188,3 +1188,25 @@ fn the_rollout_reports_each_reward_term_per_step_and_they_sum_to_the_reward() {
     let stats = agent.update(&rollout, &episodes, progress(true));
     assert_eq!(stats.reward_terms, rollout.reward_terms);
 }
+
+#[test]
+fn the_log_std_floor_holds_every_subpolicys_log_std_and_is_off_by_default() {
+    let floor = -0.002;
+    let log_stds = |set_floor: bool| {
+        let (mut agent, rollout, episodes) = agent_and_rollout(|c| {
+            c.ppo.lr = 0.05;
+            c.ppo.log_std_min = set_floor.then_some(floor);
+        });
+        agent.update(&rollout, &episodes, progress(true));
+        agent.policy.log_std.concat()
+    };
+    let free = log_stds(false);
+    assert!(
+        free.iter().any(|&l| l < floor),
+        "without the floor some log-std falls below it: {free:?}"
+    );
+    let held = log_stds(true);
+    assert!(held.iter().all(|&l| l >= floor), "{held:?}");
+    assert!(held.contains(&floor), "{held:?}");
+    assert_eq!(mphrl::mphrl::PpoConfig::default().log_std_min, None);
+}

@@ -42,6 +42,10 @@ pub struct PpoConfig {
     pub max_grad_norm: Option<f32>,
     /// Floor of the linear annealing multiplier of the learning rate and ε.
     pub anneal_floor: f32,
+    /// Lower bound of every subpolicy's log-std, applied after each step (the paper:
+    /// none; a departure that keeps exploring when the entropy coefficient is 0, as
+    /// Table 1's is; e.g. −1.6 for σ ≥ 0.2).
+    pub log_std_min: Option<f32>,
 }
 
 impl Default for PpoConfig {
@@ -59,6 +63,7 @@ impl Default for PpoConfig {
             adam_eps: 1e-5,
             max_grad_norm: None,
             anneal_floor: 0.01,
+            log_std_min: None,
         }
     }
 }
@@ -83,6 +88,9 @@ impl PpoConfig {
         check::positive("adam_eps", self.adam_eps, 1.0)?;
         if let Some(c) = self.max_grad_norm {
             check::positive("max_grad_norm", c, 1e6)?;
+        }
+        if let Some(m) = self.log_std_min {
+            check::in_range("log_std_min", m, -20.0, 2.0)?;
         }
         check::in_range("anneal_floor", self.anneal_floor, 0.0, 1.0)
     }
@@ -346,6 +354,9 @@ pub fn update(
                 for s in 0..k {
                     policy_opt[s].step(policy.subpolicies[s].params_mut(), &grad.nets[s], lr);
                     log_std_opt[s].step(&mut policy.log_std[s], &grad.log_std[s], lr);
+                    if let Some(min) = config.log_std_min {
+                        policy.log_std[s].iter_mut().for_each(|l| *l = l.max(min));
+                    }
                 }
                 (loss * scale, kl / b, clipped / b)
             };
