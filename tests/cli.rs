@@ -312,6 +312,16 @@ fn train_writes_a_run_directory_and_resumes_it() {
     ] {
         assert!(status.contains(part), "{part} missing from {status}");
     }
+    // Where the reward comes from: the point maze's two terms of the last iteration, as
+    // metrics.csv logged them.
+    let metrics = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let last: Vec<&str> = metrics.lines().last().unwrap().split(',').collect();
+    let (progress, control): (f64, f64) = (
+        last[last.len() - 2].parse().unwrap(),
+        last[last.len() - 1].parse().unwrap(),
+    );
+    let line = format!("reward per step: progress {progress:+.3}, control {control:+.3}");
+    assert!(status.contains(&line), "{line} missing from {status}");
     let kept = scratch("kept");
     let printed = stdout(&mphrl(&["snapshot", d, "--into", kept.to_str().unwrap()]));
     let copy = kept.join("point-l-maze-mphrl").join("seed-0");

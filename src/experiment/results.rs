@@ -85,6 +85,9 @@ pub struct RunResults {
     pub tasks: Vec<TaskRecord>,
     /// The learning curve, one point per iteration.
     pub curve: Vec<CurvePoint>,
+    /// Each reward term's mean per step in the last iteration that logged them
+    /// (`reward_NAME` columns of metrics.csv), by name; empty when none did.
+    pub reward_terms: Vec<(String, f64)>,
 }
 
 impl RunResults {
@@ -103,9 +106,12 @@ impl RunResults {
             Some(text) => parse_tasks(&text, &dir.join("tasks.csv"))?,
             None => Vec::new(),
         };
-        let curve = match read_optional(&dir.join("metrics.csv"))? {
-            Some(text) => parse_metrics(&text, &dir.join("metrics.csv"))?,
-            None => Vec::new(),
+        let (curve, reward_terms) = match read_optional(&dir.join("metrics.csv"))? {
+            Some(text) => (
+                parse_metrics(&text, &dir.join("metrics.csv"))?,
+                last_reward_terms(&text),
+            ),
+            None => (Vec::new(), Vec::new()),
         };
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -113,6 +119,7 @@ impl RunResults {
             task_ids,
             tasks,
             curve,
+            reward_terms,
         })
     }
 
@@ -219,6 +226,34 @@ fn parse_tasks(text: &str, path: &Path) -> Result<Vec<TaskRecord>, ResultsError>
             })
         })
         .collect()
+}
+
+/// The `reward_NAME` columns of the last row of metrics.csv `text` (already checked by
+/// [`parse_metrics`]) that has them filled, as (NAME, value).
+fn last_reward_terms(text: &str) -> Vec<(String, f64)> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let terms: Vec<(usize, &str)> = header
+        .iter()
+        .enumerate()
+        .filter_map(|(i, h)| h.strip_prefix("reward_").map(|n| (i, n)))
+        .collect();
+    let filled = |l: &&str| {
+        let f: Vec<&str> = l.split(',').collect();
+        terms
+            .iter()
+            .all(|&(i, _)| f.get(i).is_some_and(|v| v.parse::<f64>().is_ok()))
+    };
+    match (terms.is_empty(), lines.rev().find(filled)) {
+        (false, Some(row)) => {
+            let f: Vec<&str> = row.split(',').collect();
+            terms
+                .iter()
+                .map(|&(i, n)| (n.to_string(), f[i].parse().unwrap_or(f64::NAN)))
+                .collect()
+        }
+        _ => Vec::new(),
+    }
 }
 
 fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsError> {

@@ -1,6 +1,7 @@
 //! The health of runs at a glance (`mphrl status`): where each run is, how fast it goes,
 //! when its task's budget runs out, whether a process trains it now, and how old its
-//! checkpoint is; read from the run directory's files alone.
+//! checkpoint is, and where its reward comes from (each term's mean per step in the last
+//! iteration); read from the run directory's files alone.
 
 use std::path::Path;
 use std::time::{Duration, SystemTime};
@@ -127,6 +128,14 @@ impl std::fmt::Display for RunHealth {
             self.steps_per_second.map_or_else(dash, |x| format!("{x:.0}")),
             self.to_budget.map_or_else(dash, human),
         )?;
+        if !r.reward_terms.is_empty() {
+            let terms: Vec<String> = r
+                .reward_terms
+                .iter()
+                .map(|(n, v)| format!("{n} {v:+.3}"))
+                .collect();
+            writeln!(f, "  reward per step: {}", terms.join(", "))?;
+        }
         write!(
             f,
             "  {} | checkpoint {}",
