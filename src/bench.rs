@@ -240,6 +240,15 @@ fn expert_steps(config: &PickPlaceConfig, window: Duration) -> f64 {
     })
 }
 
+/// The benchmarks' ant maze ([`bench_maze`]) at the physics setting `sim`.
+fn bench_ant(sim: &SimConfig) -> AntMaze {
+    let config = AntMazeConfig {
+        sim: sim.clone(),
+        ..AntMazeConfig::default()
+    };
+    AntMaze::new(bench_maze(), config)
+}
+
 /// The ant maze at the physics setting `sim` (called `label`) on one core, random actions,
 /// with the ant's fidelity figures at that setting ([`AntFidelity`]) as its detail.
 pub fn ant_setting(
@@ -248,13 +257,9 @@ pub fn ant_setting(
     window: Duration,
     reference: &'static [&'static str],
 ) -> BenchResult {
-    let config = AntMazeConfig {
-        sim: sim.clone(),
-        ..AntMazeConfig::default()
-    };
     BenchResult {
         name: format!("ant maze, {label}"),
-        rate: random_steps(AntMaze::new(bench_maze(), config), window),
+        rate: random_steps(bench_ant(sim), window),
         unit: "env steps/s",
         reference,
         detail: Some(AntFidelity::measure(sim).to_string()),
@@ -266,15 +271,6 @@ pub fn ant_setting(
 /// one lidar scan, and the VecEnv on 1 and 2 threads.
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
-    let ant = |sim: SimConfig| {
-        AntMaze::new(
-            maze.clone(),
-            AntMazeConfig {
-                sim,
-                ..AntMazeConfig::default()
-            },
-        )
-    };
     let mut out = vec![
         ant_setting(
             "faithful (dt 0.01 x 5), 1 core",
@@ -326,7 +322,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         reference: &["dmc_stacker_stack_2"],
         detail: None,
     });
-    let env = ant(SimConfig::default());
+    let env = bench_ant(&SimConfig::default());
     let lidar = crate::sim::Lidar::new(&crate::sim::LidarConfig {
         rays: 20,
         ..Default::default()
@@ -344,7 +340,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         detail: None,
     });
     for threads in [1, 2] {
-        let envs = (0..8).map(|_| ant(SimConfig::default())).collect();
+        let envs = (0..8).map(|_| bench_ant(&SimConfig::default())).collect();
         let mut v = VecEnv::new(envs, 0).with_threads(threads);
         // Each actor runs a segment of 32 steps with its own action stream, as rollout
         // collection does (no barrier between steps).

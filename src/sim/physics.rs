@@ -7,26 +7,21 @@ use std::path::Path;
 
 use super::SimConfig;
 
-/// The named settings, in the order `mphrl bench` reports them: name, what it is.
-pub const NAMED: [(&str, &str); 3] = [
-    (
-        "faithful",
-        "dt 0.01 s x 5, 4 solver iterations, our contacts (the presets)",
-    ),
-    ("fast", "dt 0.025 s x 2 (the same 0.05 s env step)"),
-    (
-        "rapier-contacts",
-        "faithful timing with Rapier's default contacts (30 Hz, damping ratio 10, no skin)",
-    ),
+/// A named setting: its name, and the function that makes it.
+pub type Named = (&'static str, fn() -> SimConfig);
+
+/// The named settings.
+pub const NAMED: [Named; 3] = [
+    ("faithful", SimConfig::faithful),
+    ("fast", SimConfig::fast),
+    ("rapier-contacts", SimConfig::rapier_contacts),
 ];
 
 /// A physics setting that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum PhysicsError {
     /// Not a named setting and no such file.
-    #[error(
-        "{0}: not a physics setting (faithful, fast, rapier-contacts) nor a readable TOML file"
-    )]
+    #[error("{0}: not a physics setting ({names}) nor a readable TOML file", names = NAMED.map(|(n, _)| n).join(", "))]
     Unknown(String),
     /// A file that cannot be read.
     #[error("{file}: {error}")]
@@ -78,12 +73,7 @@ impl SimConfig {
 
     /// The named setting `name` (see [`NAMED`]), if it is one.
     pub fn named(name: &str) -> Option<Self> {
-        match name {
-            "faithful" => Some(Self::faithful()),
-            "fast" => Some(Self::fast()),
-            "rapier-contacts" => Some(Self::rapier_contacts()),
-            _ => None,
-        }
+        NAMED.iter().find(|(n, _)| *n == name).map(|(_, f)| f())
     }
 
     /// Parses the TOML `text` of `[env.config.sim]` keys (missing keys keep the faithful
