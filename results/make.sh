@@ -8,6 +8,8 @@
 # metrics.csv are copied to results/runs/PRESET/seed-S/ (small; checkpoints stay behind),
 # then `mphrl report` writes one table and one figure per experiment from those copies,
 # so the reports can be remade from the committed files alone with `results/make.sh results/runs`.
+# The long runs still training are read from results/checkpoints/PRESET/seed-S/ (their
+# resumable copies, see results/README.md), so their tables show how far they got.
 set -e
 RUNS=${1:-runs}
 MPHRL=${MPHRL:-target/release/mphrl}
@@ -21,13 +23,16 @@ if [ "$RUNS" != results/runs ]; then
     done
   done
 fi
-report() { # report NAME PRESET...
+report() { # report NAME PRESET... (made once the first PRESET, the experiment's own, has runs)
   name=$1; shift
   dirs=""
   for p in "$@"; do
-    for d in results/runs/"$p"/seed-*; do [ -f "$d/config.toml" ] && dirs="$dirs $d"; done
+    # Unfinished long runs are reported from their committed resumable copies.
+    for d in results/runs/"$p"/seed-* results/checkpoints/"$p"/seed-*; do
+      [ -f "$d/config.toml" ] && dirs="$dirs $d"
+    done
+    [ -n "$dirs" ] || { echo "$name: no runs yet"; return; }
   done
-  [ -n "$dirs" ] || { echo "$name: no runs yet"; return; }
   # shellcheck disable=SC2086
   "$MPHRL" report $dirs --out "results/$name" > /dev/null && echo "results/$name"
 }

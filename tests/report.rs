@@ -413,10 +413,12 @@ fn tables(results: &Path) -> Vec<String> {
 
 #[test]
 fn make_sh_regenerates_the_committed_tables_byte_for_byte() {
-    // In a copy of results/ (the script writes where it runs), with this build's binary.
+    // In a copy of results/ (the script writes where it runs), with this build's binary;
+    // mazes/ too, where unfinished runs' later tasks take their names from.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let work = scratch("make-sh");
     copy_tree(&root.join("results"), &work.join("results"));
+    copy_tree(&root.join("mazes"), &work.join("mazes"));
     let out = std::process::Command::new("sh")
         .args(["results/make.sh", "results/runs"])
         .current_dir(&work)

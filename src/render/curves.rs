@@ -94,6 +94,8 @@ const WIDTH: u32 = 1000;
 const PANEL_HEIGHT: u32 = 360;
 const TITLE_HEIGHT: u32 = 40;
 const CAPTION_LINE: u32 = 20;
+/// Plotters' default number of y labels.
+const Y_LABELS: usize = 11;
 
 impl LearningCurves {
     fn has_tasks_panel(&self) -> bool {
@@ -112,6 +114,7 @@ impl LearningCurves {
         band: impl Fn(&CurveSeries) -> Option<&Band>,
         fixed: Option<(f64, f64)>,
         y_decimals: usize,
+        y_labels: usize,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let x_max = self.x_max();
         let (y0, y1) = fixed.unwrap_or_else(|| {
@@ -135,6 +138,7 @@ impl LearningCurves {
             .configure_mesh()
             .x_desc("total timesteps (millions)")
             .y_desc(y_desc)
+            .y_labels(y_labels)
             .x_label_formatter(&|v| format!("{:.2}", v / 1e6))
             .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
             .label_style(("sans-serif", 14))
@@ -216,8 +220,16 @@ impl Figure for LearningCurves {
             |s| Some(&s.success),
             Some((0.0, 1.05)),
             1,
+            Y_LABELS,
         )?;
-        self.panel(&middle, "mean return", |s| Some(&s.mean_return), None, 0)?;
+        self.panel(
+            &middle,
+            "mean return",
+            |s| Some(&s.mean_return),
+            None,
+            0,
+            Y_LABELS,
+        )?;
         let caption = if self.has_tasks_panel() {
             let (bottom, caption) = rest.split_vertically(PANEL_HEIGHT);
             let most = self
@@ -231,6 +243,8 @@ impl Figure for LearningCurves {
                 |s| s.tasks_solved.as_ref(),
                 Some((0.0, most + 0.5)),
                 0,
+                // One label per whole task (more would repeat rounded labels).
+                (most as usize + 1).min(Y_LABELS),
             )?;
             caption
         } else {
