@@ -49,6 +49,12 @@ fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: 
             total += 1000;
             iteration += 1;
             let mut row = vec!["0".to_string(); METRICS_HEADER.len()];
+            // No evaluation, as in a run without `[evaluation]` (the columns stay empty).
+            for (field, name) in row.iter_mut().zip(METRICS_HEADER) {
+                if name.starts_with("eval_") {
+                    field.clear();
+                }
+            }
             row[0] = k.to_string();
             row[1] = iteration.to_string();
             row[2] = total.to_string();
@@ -271,6 +277,57 @@ fn curves_hold_a_seed_out_after_its_run_ends() {
     let ret = resample(&runs, &[1000.0, 2000.0], |p| p.mean_return);
     assert!(ret.mean[0].is_nan());
     assert_eq!(ret.mean[1], 2.0);
+}
+
+#[test]
+fn evaluation_curves_hold_each_seeds_last_evaluation() {
+    let root = scratch("evaluation");
+    let (a, b) = (root.join("a"), root.join("b"));
+    run_dir(&a, "point-10-maze-mphrl", 0, &[(4000, true)], None);
+    run_dir(&b, "point-10-maze-mphrl", 1, &[(4000, true)], None);
+    let none = Report::new(vec![RunResults::load(&a).unwrap()]).unwrap();
+    assert!(none.curves().series[0].evaluation.is_none());
+    // Seed a evaluates after iterations 2 and 4 (returns 10 and 30); seed b's file predates
+    // the evaluation columns.
+    let metrics = a.join("metrics.csv");
+    let text = std::fs::read_to_string(&metrics).unwrap();
+    let col = METRICS_HEADER
+        .iter()
+        .position(|&c| c == "eval_mean_return")
+        .unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            match i {
+                2 => f[col] = "10".into(),
+                4 => f[col] = "30".into(),
+                _ => {}
+            }
+            f.join(",")
+        })
+        .collect();
+    std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
+    let metrics = b.join("metrics.csv");
+    let old: Vec<String> = std::fs::read_to_string(&metrics)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').take(col).collect::<Vec<_>>().join(","))
+        .collect();
+    std::fs::write(&metrics, old.join("\n") + "\n").unwrap();
+    let runs = vec![RunResults::load(&a).unwrap(), RunResults::load(&b).unwrap()];
+    assert!(runs[1].curve.iter().all(|p| p.eval_mean_return.is_nan()));
+    let band = resample(&runs, &[1000.0, 2000.0, 3000.0, 4000.0], |p| {
+        p.eval_mean_return
+    });
+    // Before the first evaluation nothing; then a's last evaluation, b having none.
+    assert!(band.mean[0].is_nan());
+    assert_eq!(band.mean[1..], [10.0, 10.0, 30.0]);
+    let curves = Report::new(runs).unwrap().curves();
+    let evaluation = curves.series[0].evaluation.as_ref().expect("a evaluates");
+    assert_eq!(evaluation.mean.last(), Some(&30.0));
+    assert!(curves.caption.iter().any(|l| l.starts_with("Evaluation")));
 }
 
 #[test]

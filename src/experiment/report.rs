@@ -462,13 +462,19 @@ impl Report {
         let grid: Vec<f64> = (1..=GRID_POINTS)
             .map(|i| end * i as f64 / GRID_POINTS as f64)
             .collect();
-        let series = self
+        let evaluates = |g: &Group| {
+            g.runs
+                .iter()
+                .any(|r| r.curve.iter().any(|p| p.eval_mean_return.is_finite()))
+        };
+        let series: Vec<CurveSeries> = self
             .groups
             .iter()
             .map(|g| CurveSeries {
                 label: g.header(),
                 success: resample(&g.runs, &grid, |p| p.moving_success_rate),
                 mean_return: resample(&g.runs, &grid, |p| p.mean_return),
+                evaluation: evaluates(g).then(|| resample(&g.runs, &grid, |p| p.eval_mean_return)),
                 tasks_solved: (self.tasks.len() > 1).then(|| tasks_solved(&g.runs, &grid)),
                 task_ends: if self.tasks.len() > 1 {
                     g.task_ends()
@@ -481,13 +487,25 @@ impl Report {
                 },
             })
             .collect();
+        let mut caption = vec![
+            "Line: mean over seeds; band: min to max over seeds. A seed leaves the mean and the band after its run ends (no extrapolation).".to_string(),
+            "Task ends (mean total timesteps over the seeds that ended the task): dashed lines for MPHRL groups, dots along the top for PPO groups.".into(),
+            "Tasks solved: a finished seed keeps its final count; the group that climbs fastest needs the fewest steps.".into(),
+        ];
+        if series.iter().any(|s| s.evaluation.is_some()) {
+            caption.push("Evaluation: episodes from the task's standard start (pick-and-place: the first drop) on fixed seeds; each seed holds its last evaluation.".into());
+        }
         LearningCurves {
-            title: format!("{} task(s): {}", self.tasks.len(), self.groups.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(" vs ")),
-            caption: vec![
-                "Line: mean over seeds; band: min to max over seeds. A seed leaves the mean and the band after its run ends (no extrapolation).".into(),
-                "Task ends (mean total timesteps over the seeds that ended the task): dashed lines for MPHRL groups, dots along the top for PPO groups.".into(),
-                "Tasks solved: a finished seed keeps its final count; the group that climbs fastest needs the fewest steps.".into(),
-            ],
+            title: format!(
+                "{} task(s): {}",
+                self.tasks.len(),
+                self.groups
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" vs ")
+            ),
+            caption,
             series,
         }
     }

@@ -54,6 +54,9 @@ pub struct CurvePoint {
     pub mean_return: f64,
     /// Environment steps per second of wall time in the iteration (steps/s).
     pub steps_per_second: f64,
+    /// Mean return of the evaluation after the iteration (`crate::evaluation`; NaN when
+    /// the iteration had none).
+    pub eval_mean_return: f64,
 }
 
 /// Where a run is.
@@ -159,10 +162,13 @@ fn read_optional(path: &Path) -> Result<Option<String>, ResultsError> {
 
 /// Rows of a CSV file with a header naming at least `columns`; each row as the values of
 /// `columns`, in that order, with its 1-based line number.
+/// The fields of `columns` then of `optional` (empty where the header lacks the column),
+/// per non-blank row of the CSV `text`, with the row's line number.
 fn columns<'t>(
     text: &'t str,
     path: &Path,
     columns: &[&str],
+    optional: &[&str],
 ) -> Result<Vec<(usize, Vec<&'t str>)>, ResultsError> {
     let malformed = |line: usize, message: String| ResultsError::Malformed {
         file: path.display().to_string(),
@@ -185,6 +191,10 @@ fn columns<'t>(
             })
         })
         .collect::<Result<_, _>>()?;
+    let optional: Vec<Option<usize>> = optional
+        .iter()
+        .map(|c| header.iter().position(|h| h == c))
+        .collect();
     lines
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(n, l)| {
@@ -195,7 +205,9 @@ fn columns<'t>(
                     format!("{} fields, the header has {}", fields.len(), header.len()),
                 ));
             }
-            Ok((n, index.iter().map(|&i| fields[i]).collect()))
+            let required = index.iter().map(|&i| fields[i]);
+            let optional = optional.iter().map(|i| i.map_or("", |i| fields[i]));
+            Ok((n, required.chain(optional).collect()))
         })
         .collect()
 }
@@ -215,7 +227,7 @@ fn parse<T: std::str::FromStr>(
 }
 
 fn parse_tasks(text: &str, path: &Path) -> Result<Vec<TaskRecord>, ResultsError> {
-    columns(text, path, &["task", "name", "timesteps", "solved"])?
+    columns(text, path, &["task", "name", "timesteps", "solved"], &[])?
         .into_iter()
         .map(|(n, f)| {
             Ok(TaskRecord {
@@ -264,8 +276,10 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
         "moving_success_rate",
         "mean_return",
         "steps_per_second",
+        "eval_mean_return",
     ];
-    columns(text, path, &names)?
+    // The evaluation's column is empty between evaluations and absent in older files.
+    columns(text, path, &names[..6], &names[6..])?
         .into_iter()
         .map(|(n, f)| {
             Ok(CurvePoint {
@@ -275,6 +289,10 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
                 moving_success_rate: parse(f[3], path, n, names[3], "a number")?,
                 mean_return: parse(f[4], path, n, names[4], "a number or NaN")?,
                 steps_per_second: parse(f[5], path, n, names[5], "a number")?,
+                eval_mean_return: match f[6].trim() {
+                    "" => f64::NAN,
+                    v => parse(v, path, n, names[6], "a number, NaN or empty")?,
+                },
             })
         })
         .collect()

@@ -1,5 +1,6 @@
-//! Learning curves over seeds: panels of the moving success rate, the mean return and (for
-//! a lifelong taskset) the tasks solved so far against total timesteps, one line per group
+//! Learning curves over seeds: panels of the moving success rate, the mean return, (when
+//! the runs evaluate) the evaluation's mean return and (for a lifelong taskset) the tasks
+//! solved so far against total timesteps, one line per group
 //! (the mean over seeds) with a shaded band (min to max over seeds), and the mean
 //! timesteps at which each task ended.
 
@@ -71,6 +72,9 @@ pub struct CurveSeries {
     pub success: Band,
     /// Mean episode return.
     pub mean_return: Band,
+    /// Mean return of the evaluations from the task's standard start, when the runs
+    /// evaluate (`crate::evaluation`).
+    pub evaluation: Option<Band>,
     /// Tasks solved so far (count), for a taskset of more than one task.
     pub tasks_solved: Option<Band>,
     /// Mean total timesteps at which each task ended (steps).
@@ -100,6 +104,10 @@ const Y_LABELS: usize = 11;
 impl LearningCurves {
     fn has_tasks_panel(&self) -> bool {
         self.series.iter().any(|s| s.tasks_solved.is_some())
+    }
+
+    fn has_evaluation_panel(&self) -> bool {
+        self.series.iter().any(|s| s.evaluation.is_some())
     }
 
     fn x_max(&self) -> f64 {
@@ -202,7 +210,7 @@ impl LearningCurves {
 impl Figure for LearningCurves {
     fn size(&self) -> (u32, u32) {
         let caption = CAPTION_LINE * self.caption.len() as u32 + 10;
-        let panels = 2 + u32::from(self.has_tasks_panel());
+        let panels = 2 + u32::from(self.has_evaluation_panel()) + u32::from(self.has_tasks_panel());
         (WIDTH, TITLE_HEIGHT + panels * PANEL_HEIGHT + caption)
     }
 
@@ -230,6 +238,20 @@ impl Figure for LearningCurves {
             0,
             Y_LABELS,
         )?;
+        let rest = if self.has_evaluation_panel() {
+            let (panel, rest) = rest.split_vertically(PANEL_HEIGHT);
+            self.panel(
+                &panel,
+                "evaluation mean return",
+                |s| s.evaluation.as_ref(),
+                None,
+                0,
+                Y_LABELS,
+            )?;
+            rest
+        } else {
+            rest
+        };
         let caption = if self.has_tasks_panel() {
             let (bottom, caption) = rest.split_vertically(PANEL_HEIGHT);
             let most = self
