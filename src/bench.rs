@@ -267,7 +267,7 @@ pub fn ant_setting(
 }
 
 /// Environment throughput: the ant maze (faithful setting with our contacts and with
-/// Rapier's, fast setting), the point maze, pick-and-place (random and expert actions),
+/// Rapier's, fast setting, faithful with the mass matrix per step), the point maze, pick-and-place (random and expert actions),
 /// one lidar scan, and the VecEnv on 1 and 2 threads.
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
@@ -289,6 +289,12 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             &SimConfig::fast(),
             window,
             &["mujoco_raw_ant_euler", "mujoco_raw_ant_rk4"],
+        ),
+        ant_setting(
+            "faithful, mass matrix per step, 1 core",
+            &SimConfig::mass_matrix_per_step(),
+            window,
+            &["mujoco_raw_ant_euler", "gym_antmaze_umaze"],
         ),
         BenchResult {
             name: "point maze, 1 core".into(),

@@ -1,7 +1,8 @@
 //! Physical facts of the Rapier ant against MuJoCo's (research/robot-specs.md): rest
 //! height, joint limits, walking, determinism, static friction, no bounce, contact forces.
-//! Rest height, limits and walking are checked at the faithful setting and at the fast one
-//! (`SimConfig::fast`) that the benchmarks also report.
+//! Rest height, limits and walking are checked at the faithful setting, at the fast one
+//! (`SimConfig::fast`) and at the faithful one with the mass matrix once per physics step
+//! (`SimConfig::mass_matrix_per_step`), the settings the benchmarks also report.
 
 use mphrl::env::ant::{AntBody, AntState};
 use mphrl::env::ant_fidelity::{rest_height, settle, trot_displacement, worst_limit_excursion};
@@ -19,7 +20,11 @@ fn flat(sim: &SimConfig) -> AntBody {
 
 #[test]
 fn rest_height_after_five_seconds_matches_mujoco() {
-    for sim in [SimConfig::default(), SimConfig::fast()] {
+    for sim in [
+        SimConfig::default(),
+        SimConfig::fast(),
+        SimConfig::mass_matrix_per_step(),
+    ] {
         let z = rest_height(&sim);
         // MuJoCo's ant rests at 0.3725 m (2.3.7) to 0.3825 m (4.0.1); ours at 0.364 m, so
         // this window is wider than MuJoCo's below. The 5 mm skin alone reproduces 0.3727 m
@@ -60,17 +65,32 @@ fn joint_limits_hold_under_random_actions() {
     );
     let fast = worst_limit_excursion(&SimConfig::fast());
     assert!(fast < 6.0, "fast: worst limit violation {fast:.2} deg");
+    // Measured: 1.75 deg; the faithful bound.
+    let frozen = worst_limit_excursion(&SimConfig::mass_matrix_per_step());
+    assert!(
+        frozen < 3.0,
+        "mass matrix per step: worst limit violation {frozen:.2} deg"
+    );
 }
 
 #[test]
 fn open_loop_trot_walks_forward_at_the_faithful_and_the_fast_setting() {
-    // Measured: 6.46 m forward and 1.22 m sideways (faithful), 6.52 m and 0.96 m (fast).
-    for sim in [SimConfig::default(), SimConfig::fast()] {
+    // Measured: 6.46 m forward and 1.22 m sideways (faithful), 6.52 m and 0.96 m (fast),
+    // 6.38 m and 0.87 m (mass matrix per step).
+    let mut walked = Vec::new();
+    for sim in [
+        SimConfig::default(),
+        SimConfig::fast(),
+        SimConfig::mass_matrix_per_step(),
+    ] {
         let [dx, dy] = trot_displacement(&sim)
             .unwrap_or_else(|k| panic!("{sim:?}: fell or flipped at env step {k}"));
         assert!(dx > 5.0, "{sim:?}: walked only {dx:.2} m forward in 10 s");
         assert!(dy.abs() < 2.0, "{sim:?}: drifted {dy:.2} m sideways");
+        walked.push([dx, dy]);
     }
+    // The per-step mass matrix is a different integrator, not a no-op.
+    assert_ne!(walked[0], walked[2]);
 }
 
 #[test]
@@ -149,8 +169,10 @@ fn rebound(sim: &SimConfig, speed: f32) -> f32 {
 
 #[test]
 fn dropped_ant_does_not_bounce() {
-    let v = rebound(&SimConfig::default(), 3.0);
-    assert!(v < 0.1, "rebound {v} m/s");
+    for sim in [SimConfig::default(), SimConfig::mass_matrix_per_step()] {
+        let v = rebound(&sim, 3.0);
+        assert!(v < 0.1, "rebound {v} m/s with {sim:?}");
+    }
     // Rapier's default contacts (30 Hz, damping ratio 10) do bounce: the reason for ours.
     assert!(rebound(&SimConfig::rapier_contacts(), 3.0) > 0.3);
 }

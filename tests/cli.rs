@@ -866,13 +866,13 @@ fn bench_measures_every_figure_in_a_short_window() {
         physics.to_str().unwrap(),
     ]);
     let text = stdout(&out);
-    // Each ant setting's speed is followed by its fidelity figures: the named three and
+    // Each ant setting's speed is followed by its fidelity figures: the named four and
     // the file's.
     let lines: Vec<&str> = text.lines().collect();
     let fidelity: Vec<usize> = (1..lines.len())
         .filter(|&i| lines[i].trim_start().starts_with("rest height"))
         .collect();
-    assert_eq!(fidelity.len(), 4, "{text}");
+    assert_eq!(fidelity.len(), 5, "{text}");
     for i in fidelity {
         assert!(lines[i - 1].starts_with("ant maze, "), "{text}");
         assert!(lines[i].contains("worst limit excursion") && lines[i].contains("trot"));

@@ -79,8 +79,9 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
         /// The ant's physics setting: `faithful` (the presets'), `fast`, `rapier-contacts`,
-        /// or a TOML file of `[env.config.sim]` keys (dt, substeps, solver_iterations,
-        /// contact_frequency, contact_damping_ratio, contact_skin).
+        /// `mass-matrix-per-step`, or a TOML file of `[env.config.sim]` keys (dt, substeps,
+        /// solver_iterations, contact_frequency, contact_damping_ratio, contact_skin,
+        /// mass_matrix_per_step).
         #[arg(long, default_value = "faithful", conflicts_with = "pick_place")]
         physics: String,
     },

@@ -183,6 +183,7 @@ impl Default for PickPlaceConfig {
                 contact_frequency: 100.0,
                 contact_damping_ratio: 1.0,
                 contact_skin: 0.0,
+                mass_matrix_per_step: false,
             },
             joint_noise: 0.05,
             box_noise: 0.01,

@@ -11,10 +11,11 @@ use super::SimConfig;
 pub type Named = (&'static str, fn() -> SimConfig);
 
 /// The named settings.
-pub const NAMED: [Named; 3] = [
+pub const NAMED: [Named; 4] = [
     ("faithful", SimConfig::faithful),
     ("fast", SimConfig::fast),
     ("rapier-contacts", SimConfig::rapier_contacts),
+    ("mass-matrix-per-step", SimConfig::mass_matrix_per_step),
 ];
 
 /// A physics setting that cannot be used.
@@ -71,6 +72,17 @@ impl SimConfig {
         }
     }
 
+    /// The faithful timing and contacts with each multibody's mass matrix computed once per
+    /// physics step instead of after each of its 4 solver iterations (the patched Rapier's
+    /// per-step freeze; `tests/ant_fidelity.rs` checks it). Not exact: the later iterations'
+    /// free accelerations use the step's first mass matrix and Coriolis terms.
+    pub fn mass_matrix_per_step() -> Self {
+        Self {
+            mass_matrix_per_step: true,
+            ..Self::default()
+        }
+    }
+
     /// The named setting `name` (see [`NAMED`]), if it is one.
     pub fn named(name: &str) -> Option<Self> {
         NAMED.iter().find(|(n, _)| *n == name).map(|(_, f)| f())
@@ -105,16 +117,21 @@ impl SimConfig {
         Self::from_toml_str(&text, arg)
     }
 
-    /// One line: step, substeps, solver iterations and contacts.
+    /// One line: step, substeps, solver iterations, contacts and the mass-matrix rule.
     pub fn describe(&self) -> String {
         format!(
-            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m",
+            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m{}",
             self.dt,
             self.substeps,
             self.solver_iterations,
             self.contact_frequency,
             self.contact_damping_ratio,
-            self.contact_skin
+            self.contact_skin,
+            if self.mass_matrix_per_step {
+                ", mass matrix per step"
+            } else {
+                ""
+            }
         )
     }
 }

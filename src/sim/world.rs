@@ -27,6 +27,10 @@ pub struct SimConfig {
     /// Contact skin per collider (m): resting contacts settle this far apart per collider
     /// (MuJoCo's geom margin: 0.005 per collider reproduces MuJoCo 2.3.7's rest height).
     pub contact_skin: f32,
+    /// Compute each multibody's mass matrix once per physics step instead of after every
+    /// solver iteration (the patched Rapier's per-step freeze, `vendor/rapier3d.patch`):
+    /// cheaper, not exact; `false` (Rapier's behaviour) in the faithful setting.
+    pub mass_matrix_per_step: bool,
 }
 
 impl Default for SimConfig {
@@ -38,6 +42,7 @@ impl Default for SimConfig {
             contact_frequency: 8.0,
             contact_damping_ratio: 2.0,
             contact_skin: 0.005,
+            mass_matrix_per_step: false,
         }
     }
 }
@@ -120,6 +125,7 @@ impl World {
         let p = &mut physics.integration_parameters;
         p.dt = config.dt;
         p.num_solver_iterations = config.solver_iterations.max(1);
+        p.multibody_mass_matrix_per_step = config.mass_matrix_per_step;
         p.contact_softness =
             SpringCoefficients::new(config.contact_frequency, config.contact_damping_ratio);
         // Against fixed bodies (floor, walls) too: MuJoCo has one softness for every contact.
