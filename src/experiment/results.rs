@@ -160,10 +160,9 @@ fn read_optional(path: &Path) -> Result<Option<String>, ResultsError> {
     }
 }
 
-/// Rows of a CSV file with a header naming at least `columns`; each row as the values of
-/// `columns`, in that order, with its 1-based line number.
-/// The fields of `columns` then of `optional` (empty where the header lacks the column),
-/// per non-blank row of the CSV `text`, with the row's line number.
+/// Rows of a CSV file with a header naming at least `columns`; each non-blank row as the
+/// values of `columns`, then of `optional` (empty where the header lacks the column), in
+/// that order, with its 1-based line number.
 fn columns<'t>(
     text: &'t str,
     path: &Path,
