@@ -249,22 +249,20 @@ fn last_reward_terms(text: &str) -> Vec<(String, f64)> {
         .enumerate()
         .filter_map(|(i, h)| h.strip_prefix("reward_").map(|n| (i, n)))
         .collect();
-    let filled = |l: &&str| {
-        let f: Vec<&str> = l.split(',').collect();
-        terms
-            .iter()
-            .all(|&(i, _)| f.get(i).is_some_and(|v| v.parse::<f64>().is_ok()))
-    };
-    match (terms.is_empty(), lines.rev().find(filled)) {
-        (false, Some(row)) => {
-            let f: Vec<&str> = row.split(',').collect();
+    if terms.is_empty() {
+        return Vec::new();
+    }
+    // Each row split and parsed once; the first from the end with every term filled.
+    lines
+        .rev()
+        .find_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
             terms
                 .iter()
-                .map(|&(i, n)| (n.to_string(), f[i].parse().unwrap_or(f64::NAN)))
-                .collect()
-        }
-        _ => Vec::new(),
-    }
+                .map(|&(i, n)| Some((n.to_string(), f.get(i)?.parse::<f64>().ok()?)))
+                .collect::<Option<Vec<_>>>()
+        })
+        .unwrap_or_default()
 }
 
 fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsError> {
