@@ -13,6 +13,7 @@ use crate::mphrl::model_primitive::LearnPrimitivesConfig;
 use crate::mphrl::{
     AgentConfig, GatingConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig,
 };
+use crate::sim::SimConfig;
 
 /// A named configuration.
 pub struct Preset {
@@ -148,7 +149,14 @@ fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -
         World::Ant => (
             EnvConfig::AntMaze {
                 tasks,
-                config: AntMazeConfig::default(),
+                // The mass matrix once per physics step: it passes every ant fidelity test
+                // and runs 2.5× the faithful setting (README, Physics fidelity), which
+                // turns the 10-Maze pair from days into hours. The L-Maze and D-Maze
+                // results in README were run on the faithful setting.
+                config: AntMazeConfig {
+                    sim: SimConfig::mass_matrix_per_step(),
+                    ..AntMazeConfig::default()
+                },
             },
             30_000_000,
         ),
@@ -525,6 +533,15 @@ mod tests {
             preset("ant-10-maze-mphrl").unwrap().agent.gating.lr_source,
             1e-3
         );
+        // Every ant maze preset on the per-step mass matrix; the arm keeps Rapier's.
+        for p in presets().iter().filter(|p| p.name.starts_with("ant-")) {
+            match p.config().env {
+                EnvConfig::AntMaze { config, .. } => {
+                    assert_eq!(config.sim, SimConfig::mass_matrix_per_step(), "{}", p.name)
+                }
+                _ => panic!("{} is not an ant maze", p.name),
+            }
+        }
         let v2 = preset("point-10-maze-v2-ppo").unwrap();
         assert_eq!(v2.lifelong.success_threshold, 0.7);
         assert_eq!(v2.agent.method, Method::Ppo);

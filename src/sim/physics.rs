@@ -44,7 +44,7 @@ pub enum PhysicsError {
 
 impl SimConfig {
     /// The faithful setting: MuJoCo's ant timing (0.01 s × 5 per env step) with contacts
-    /// that do not bounce; what every ant preset uses.
+    /// that do not bounce; the default of [`SimConfig`].
     pub fn faithful() -> Self {
         Self::default()
     }
@@ -75,7 +75,8 @@ impl SimConfig {
     /// The faithful timing and contacts with each multibody's mass matrix computed once per
     /// physics step instead of after each of its 4 solver iterations (the patched Rapier's
     /// per-step freeze; `tests/ant_fidelity.rs` checks it). Not exact: the later iterations'
-    /// free accelerations use the step's first mass matrix and Coriolis terms.
+    /// free accelerations use the step's first mass matrix and Coriolis terms. What every
+    /// ant maze preset uses.
     pub fn mass_matrix_per_step() -> Self {
         Self {
             mass_matrix_per_step: true,
