@@ -1,6 +1,6 @@
 //! The `mphrl` command line: exit codes, messages and files.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;

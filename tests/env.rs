@@ -1,10 +1,10 @@
 //! Environments: lidar against hand-computed distances, the point maze's dynamics and
 //! rewards, the ant maze's observation and labels, and the VecEnv's determinism.
 
+use crate::common;
 use mphrl::env::{AntMaze, AntMazeConfig, Env, LabelScheme, PointMaze, PointMazeConfig, VecEnv};
 use mphrl::maze::Maze;
 use mphrl::sim::{Lidar, LidarConfig, RayFrame, SimConfig, World};
-mod common;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

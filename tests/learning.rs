@@ -1,7 +1,7 @@
 //! The learning side: gradients against finite differences, GAE, per-sample labels, and
 //! small point-maze runs that must measurably learn, decompose and transfer.
 
-mod common;
+use crate::common;
 
 use mphrl::env::{LabelScheme, PointMazeConfig};
 use mphrl::experiment::{EnvConfig, TrainConfig};

@@ -2,6 +2,7 @@
 //! tunnelling, the gripper coupling, stages and rewards in constructed poses, the scripted
 //! expert on every task, the VecEnv, saved states and bad input.
 
+use crate::common;
 use mphrl::env::pick_place::{check_action, TASKS};
 use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
 use mphrl::env::stage::{potential, Stage};
@@ -11,7 +12,6 @@ use mphrl::env::{
 };
 use mphrl::expert::{gravity_torques, run_expert, JointPd};
 use mphrl::robot::{self, stacker};
-mod common;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

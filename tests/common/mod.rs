@@ -1,8 +1,5 @@
 //! Helpers shared by the integration tests.
 
-// Each test crate compiles this module and uses only some of its helpers.
-#![allow(dead_code)]
-
 use mphrl::env::{Env, VecEnv};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
