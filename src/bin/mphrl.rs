@@ -78,8 +78,9 @@ enum Command {
         /// Start from a noisy initial pose drawn from this seed (default: the noise-free pose).
         #[arg(long)]
         seed: Option<u64>,
-        /// The ant's physics setting: `faithful` (the presets'), `fast`, `rapier-contacts`,
-        /// `mass-matrix-per-step`, or a TOML file of `[env.config.sim]` keys (dt, substeps,
+        /// The ant's physics setting: `faithful` (MuJoCo's timing, Rapier's mass matrix
+        /// per solver iteration), `mass-matrix-per-step` (the ant maze presets'), `fast`,
+        /// `rapier-contacts`, or a TOML file of `[env.config.sim]` keys (dt, substeps,
         /// solver_iterations, contact_frequency, contact_damping_ratio, contact_skin,
         /// mass_matrix_per_step).
         #[arg(long, default_value = "faithful", conflicts_with = "pick_place")]
