@@ -322,6 +322,10 @@ fn train_writes_a_run_directory_and_resumes_it() {
     );
     let line = format!("reward per step: progress {progress:+.3}, control {control:+.3}");
     assert!(status.contains(&line), "{line} missing from {status}");
+    assert!(
+        !status.contains("releases"),
+        "a maze has no releases: {status}"
+    );
     let kept = scratch("kept");
     let printed = stdout(&mphrl(&["snapshot", d, "--into", kept.to_str().unwrap()]));
     let copy = kept.join("point-l-maze-mphrl").join("seed-0");

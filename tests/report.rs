@@ -288,7 +288,7 @@ fn evaluation_curves_hold_each_seeds_last_evaluation() {
     let none = Report::new(vec![RunResults::load(&a).unwrap()]).unwrap();
     assert!(none.curves().series[0].evaluation.is_none());
     // Seed a evaluates after iterations 2 and 4 (returns 10 and 30); seed b's file predates
-    // the evaluation columns.
+    // the release and evaluation columns.
     let metrics = a.join("metrics.csv");
     let text = std::fs::read_to_string(&metrics).unwrap();
     let col = METRICS_HEADER
@@ -310,14 +310,20 @@ fn evaluation_curves_hold_each_seeds_last_evaluation() {
         .collect();
     std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
     let metrics = b.join("metrics.csv");
+    let releases = METRICS_HEADER
+        .iter()
+        .position(|&c| c == "releases")
+        .unwrap();
     let old: Vec<String> = std::fs::read_to_string(&metrics)
         .unwrap()
         .lines()
-        .map(|l| l.split(',').take(col).collect::<Vec<_>>().join(","))
+        .map(|l| l.split(',').take(releases).collect::<Vec<_>>().join(","))
         .collect();
     std::fs::write(&metrics, old.join("\n") + "\n").unwrap();
     let runs = vec![RunResults::load(&a).unwrap(), RunResults::load(&b).unwrap()];
-    assert!(runs[1].curve.iter().all(|p| p.eval_mean_return.is_nan()));
+    assert!(runs[1].curve.iter().all(|p| p.eval_mean_return.is_nan()
+        && p.releases == 0
+        && p.release_success_rate.is_nan()));
     let band = resample(&runs, &[1000.0, 2000.0, 3000.0, 4000.0], |p| {
         p.eval_mean_return
     });

@@ -57,6 +57,11 @@ pub struct CurvePoint {
     /// Mean return of the evaluation after the iteration (`crate::evaluation`; NaN when
     /// the iteration had none).
     pub eval_mean_return: f64,
+    /// Releases in the iteration's rollouts (pick-and-place; 0 for other environments and
+    /// older files).
+    pub releases: u64,
+    /// Fraction of those releases that succeeded (NaN when there was none).
+    pub release_success_rate: f64,
 }
 
 /// Where a run is.
@@ -274,8 +279,23 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
         "mean_return",
         "steps_per_second",
         "eval_mean_return",
+        "releases",
+        "release_success_rate",
     ];
-    // The evaluation's column is empty between evaluations and absent in older files.
+    // The evaluation's column is empty between evaluations; it and the release columns
+    // are absent in older files.
+    fn optional<T: std::str::FromStr>(
+        v: &str,
+        path: &Path,
+        n: usize,
+        column: &str,
+        expected: &str,
+    ) -> Result<Option<T>, ResultsError> {
+        match v.trim() {
+            "" => Ok(None),
+            v => parse(v, path, n, column, expected).map(Some),
+        }
+    }
     columns(text, path, &names[..6], &names[6..])?
         .into_iter()
         .map(|(n, f)| {
@@ -286,10 +306,11 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
                 moving_success_rate: parse(f[3], path, n, names[3], "a number")?,
                 mean_return: parse(f[4], path, n, names[4], "a number or NaN")?,
                 steps_per_second: parse(f[5], path, n, names[5], "a number")?,
-                eval_mean_return: match f[6].trim() {
-                    "" => f64::NAN,
-                    v => parse(v, path, n, names[6], "a number, NaN or empty")?,
-                },
+                eval_mean_return: optional(f[6], path, n, names[6], "a number, NaN or empty")?
+                    .unwrap_or(f64::NAN),
+                releases: optional(f[7], path, n, names[7], "a count or empty")?.unwrap_or(0),
+                release_success_rate: optional(f[8], path, n, names[8], "a number or NaN")?
+                    .unwrap_or(f64::NAN),
             })
         })
         .collect()
