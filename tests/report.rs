@@ -337,6 +337,52 @@ fn evaluation_curves_hold_each_seeds_last_evaluation() {
 }
 
 #[test]
+fn release_success_curves_weight_the_window_by_releases_and_only_runs_that_release_have_one() {
+    let root = scratch("releases");
+    let dir = root.join("a");
+    run_dir(&dir, "point-10-maze-mphrl", 0, &[(4000, true)], None);
+    let none = Report::new(vec![RunResults::load(&dir).unwrap()]).unwrap();
+    assert!(none.curves().series[0].release_success.is_none());
+    // Iterations 1-4 release 10 boxes at 20 %, none, 30 at 50 %, none: 17 of 40 by the end.
+    let metrics = dir.join("metrics.csv");
+    let col = |name: &str| METRICS_HEADER.iter().position(|&c| c == name).unwrap();
+    let (n, rate) = (col("releases"), col("release_success_rate"));
+    let text = std::fs::read_to_string(&metrics).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            match i {
+                1 => (f[n], f[rate]) = ("10".into(), "0.2".into()),
+                2 | 4 => (f[n], f[rate]) = ("0".into(), "NaN".into()),
+                3 => (f[n], f[rate]) = ("30".into(), "0.5".into()),
+                _ => {}
+            }
+            f.join(",")
+        })
+        .collect();
+    std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
+    let curves = Report::new(vec![RunResults::load(&dir).unwrap()])
+        .unwrap()
+        .curves();
+    let band = curves.series[0]
+        .release_success
+        .as_ref()
+        .expect("the run releases");
+    let last = *band.mean.last().unwrap();
+    assert!((last - 17.0 / 40.0).abs() < 1e-12, "{last}");
+    assert!(band
+        .mean
+        .iter()
+        .all(|&m| (0.0..=1.0).contains(&m) || m.is_nan()));
+    assert!(curves
+        .caption
+        .iter()
+        .any(|l| l.starts_with("Release success")));
+}
+
+#[test]
 fn tasks_solved_counts_thresholds_reached_and_holds_finished_seeds() {
     let root = scratch("solved");
     let (a, b) = (root.join("a"), root.join("b"));

@@ -5,7 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::results::{CurvePoint, ResultsError, RunResults, RunStatus};
+use super::results::{
+    release_success, CurvePoint, ResultsError, RunResults, RunStatus, RELEASE_WINDOW,
+};
 use crate::io::write_atomic;
 use crate::maze::Maze;
 use crate::mphrl::Method;
@@ -467,6 +469,11 @@ impl Report {
                 .iter()
                 .any(|r| r.curve.iter().any(|p| p.eval_mean_return.is_finite()))
         };
+        let releases = |g: &Group| {
+            g.runs
+                .iter()
+                .any(|r| r.curve.iter().any(|p| p.releases > 0))
+        };
         let series: Vec<CurveSeries> = self
             .groups
             .iter()
@@ -475,6 +482,10 @@ impl Report {
                 success: resample(&g.runs, &grid, |p| p.moving_success_rate),
                 mean_return: resample(&g.runs, &grid, |p| p.mean_return),
                 evaluation: evaluates(g).then(|| resample(&g.runs, &grid, |p| p.eval_mean_return)),
+                release_success: releases(g).then(|| {
+                    let values: Vec<Vec<f64>> = g.runs.iter().map(moving_release_success).collect();
+                    resample_values(&g.runs, &values, &grid)
+                }),
                 tasks_solved: (self.tasks.len() > 1).then(|| tasks_solved(&g.runs, &grid)),
                 task_ends: if self.tasks.len() > 1 {
                     g.task_ends()
@@ -494,6 +505,9 @@ impl Report {
         ];
         if series.iter().any(|s| s.evaluation.is_some()) {
             caption.push("Evaluation: episodes from the task's standard start (pick-and-place: the first drop) on fixed seeds; each seed holds its last evaluation.".into());
+        }
+        if series.iter().any(|s| s.release_success.is_some()) {
+            caption.push(format!("Release success: the training releases that succeeded in each seed's last {RELEASE_WINDOW} iterations of its task (last drop: pays above ≈ 77 %)."));
         }
         LearningCurves {
             title: format!(
@@ -626,17 +640,37 @@ fn band_over(grid: &[f64], values: impl Fn(f64) -> Vec<f64>) -> Band {
 /// covers it (its first iteration at or before, its last at or after) gives its value of
 /// the last iteration at or before the point that has a finite value.
 pub fn resample(runs: &[RunResults], grid: &[f64], value: impl Fn(&CurvePoint) -> f64) -> Band {
+    let values: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| r.curve.iter().map(&value).collect())
+        .collect();
+    resample_values(runs, &values, grid)
+}
+
+/// [`resample`] of values computed beforehand, `values[r][i]` for iteration i of run r
+/// (for quantities of a window of iterations rather than of one).
+fn resample_values(runs: &[RunResults], values: &[Vec<f64>], grid: &[f64]) -> Band {
     band_over(grid, |t| {
         runs.iter()
-            .filter(|r| r.curve.last().is_some_and(|p| p.timesteps as f64 >= t))
-            .filter_map(|r| {
+            .zip(values)
+            .filter(|(r, _)| r.curve.last().is_some_and(|p| p.timesteps as f64 >= t))
+            .filter_map(|(r, v)| {
                 r.curve
                     .iter()
-                    .take_while(|p| p.timesteps as f64 <= t)
-                    .map(&value)
+                    .zip(v)
+                    .take_while(|(p, _)| p.timesteps as f64 <= t)
+                    .map(|(_, &v)| v)
                     .filter(|v| v.is_finite())
                     .last()
             })
             .collect()
     })
+}
+
+/// Per iteration of `run`, the fraction of releases that succeeded over its task's last
+/// [`RELEASE_WINDOW`] iterations (NaN without a release).
+fn moving_release_success(run: &RunResults) -> Vec<f64> {
+    (0..run.curve.len())
+        .map(|i| release_success(&run.curve, i).map_or(f64::NAN, |(_, rate)| rate))
+        .collect()
 }

@@ -64,6 +64,29 @@ pub struct CurvePoint {
     pub release_success_rate: f64,
 }
 
+/// Iterations over which a release success rate is measured (the success window's length).
+pub const RELEASE_WINDOW: usize = 10;
+
+/// Releases in the rollouts of the window of iterations ending at `curve[i]` (its task's
+/// last [`RELEASE_WINDOW`] iterations up to it) and the fraction of them that succeeded;
+/// none when the window had no release.
+pub fn release_success(curve: &[CurvePoint], i: usize) -> Option<(u64, f64)> {
+    let task = curve[i].task;
+    let window = curve[..=i]
+        .iter()
+        .rev()
+        .take(RELEASE_WINDOW)
+        .take_while(|p| p.task == task)
+        .filter(|p| p.releases > 0);
+    let (n, succeeded) = window.fold((0, 0.0), |(n, s), p| {
+        (
+            n + p.releases,
+            s + p.releases as f64 * p.release_success_rate,
+        )
+    });
+    (n > 0).then(|| (n, succeeded / n as f64))
+}
+
 /// Where a run is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RunStatus {
@@ -314,4 +337,41 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(task: usize, releases: u64, release_success_rate: f64) -> CurvePoint {
+        CurvePoint {
+            task,
+            timesteps: 0,
+            task_timesteps: 0,
+            moving_success_rate: 0.0,
+            mean_return: f64::NAN,
+            steps_per_second: 1.0,
+            eval_mean_return: f64::NAN,
+            releases,
+            release_success_rate,
+        }
+    }
+
+    #[test]
+    fn release_success_weights_iterations_by_releases_within_the_task_window() {
+        // 10 releases at 20 % and 30 at 50 %: 17 of 40; an iteration without one counts
+        // nothing (its rate is NaN).
+        let curve = [point(0, 10, 0.2), point(0, 0, f64::NAN), point(0, 30, 0.5)];
+        let (n, rate) = release_success(&curve, 2).unwrap();
+        assert_eq!(n, 40);
+        assert!((rate - 17.0 / 40.0).abs() < 1e-12, "{rate}");
+        assert_eq!(release_success(&curve, 1).map(|(n, _)| n), Some(10));
+        assert_eq!(release_success(&[point(0, 0, f64::NAN)], 0), None);
+        // The window stops at the task's start and after RELEASE_WINDOW iterations.
+        let next = [point(0, 10, 1.0), point(1, 4, 0.25)];
+        assert_eq!(release_success(&next, 1), Some((4, 0.25)));
+        let mut long = vec![point(0, 100, 0.0)];
+        long.extend((0..RELEASE_WINDOW).map(|_| point(0, 1, 1.0)));
+        assert_eq!(release_success(&long, RELEASE_WINDOW), Some((10, 1.0)));
+    }
 }

@@ -7,11 +7,11 @@
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
-use super::results::{ResultsError, RunResults, RunStatus};
+use super::results::{release_success, ResultsError, RunResults, RunStatus, RELEASE_WINDOW};
 use crate::io::FileLock;
 use crate::lifelong::Run;
 
-/// Iterations whose speed (and releases) are averaged for the estimate.
+/// Iterations whose speed is averaged for the estimate.
 const SPEED_WINDOW: usize = 10;
 
 /// One run's health.
@@ -31,20 +31,9 @@ pub struct RunHealth {
     pub holder: Option<String>,
     /// Age of `checkpoint.bin` (none: no checkpoint yet).
     pub checkpoint_age: Option<Duration>,
-    /// Releases in the last iterations' rollouts and the fraction that succeeded
-    /// (pick-and-place; none when no release happened in them).
+    /// Releases in the rollouts of the current task's last [`RELEASE_WINDOW`] iterations
+    /// and the fraction that succeeded (pick-and-place; none without a release).
     pub releases: Option<(u64, f64)>,
-}
-
-/// Releases over `points` and the fraction that succeeded, if there were any.
-fn release_success(points: &[super::results::CurvePoint]) -> Option<(u64, f64)> {
-    let n: u64 = points.iter().map(|p| p.releases).sum();
-    let succeeded: f64 = points
-        .iter()
-        .filter(|p| p.releases > 0)
-        .map(|p| p.releases as f64 * p.release_success_rate)
-        .sum();
-    (n > 0).then(|| (n, succeeded / n as f64))
 }
 
 impl RunHealth {
@@ -83,7 +72,11 @@ impl RunHealth {
             to_budget,
             holder: FileLock::holder(&Run::lock_path(dir)),
             checkpoint_age,
-            releases: release_success(recent),
+            releases: results
+                .curve
+                .len()
+                .checked_sub(1)
+                .and_then(|i| release_success(&results.curve, i)),
             results,
         })
     }
@@ -155,7 +148,7 @@ impl std::fmt::Display for RunHealth {
         if let Some((n, rate)) = self.releases {
             writeln!(
                 f,
-                "  releases in the last {SPEED_WINDOW} iterations: {n}, {:.0} % succeeded",
+                "  releases in the last {RELEASE_WINDOW} iterations: {n}, {:.0} % succeeded",
                 100.0 * rate
             )?;
         }
@@ -169,37 +162,5 @@ impl std::fmt::Display for RunHealth {
             self.checkpoint_age
                 .map_or_else(|| "none yet".to_string(), |a| format!("{} old", human(a))),
         )
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::experiment::results::CurvePoint;
-
-    fn point(releases: u64, release_success_rate: f64) -> CurvePoint {
-        CurvePoint {
-            task: 0,
-            timesteps: 0,
-            task_timesteps: 0,
-            moving_success_rate: 0.0,
-            mean_return: f64::NAN,
-            steps_per_second: 1.0,
-            eval_mean_return: f64::NAN,
-            releases,
-            release_success_rate,
-        }
-    }
-
-    #[test]
-    fn release_success_weights_each_iteration_by_its_releases() {
-        // 10 releases at 20 % and 30 at 50 %: 17 of 40; an iteration without one counts
-        // nothing (its rate is NaN).
-        let (n, rate) =
-            release_success(&[point(10, 0.2), point(0, f64::NAN), point(30, 0.5)]).unwrap();
-        assert_eq!(n, 40);
-        assert!((rate - 17.0 / 40.0).abs() < 1e-12, "{rate}");
-        assert_eq!(release_success(&[point(0, f64::NAN)]), None);
-        assert_eq!(release_success(&[]), None);
     }
 }

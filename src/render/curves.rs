@@ -1,7 +1,7 @@
 //! Learning curves over seeds: panels of the moving success rate, the mean return, (when
-//! the runs evaluate) the evaluation's mean return and (for a lifelong taskset) the tasks
-//! solved so far against total timesteps, one line per group
-//! (the mean over seeds) with a shaded band (min to max over seeds), and the mean
+//! the runs evaluate) the evaluation's mean return, (when they release boxes) the release
+//! success and (for a lifelong taskset) the tasks solved so far against total timesteps,
+//! one line per group (the mean over seeds) with a shaded band (min to max over seeds), and the mean
 //! timesteps at which each task ended.
 
 use std::path::Path;
@@ -75,6 +75,9 @@ pub struct CurveSeries {
     /// Mean return of the evaluations from the task's standard start, when the runs
     /// evaluate (`crate::evaluation`).
     pub evaluation: Option<Band>,
+    /// Fraction of the training rollouts' releases that succeeded over a window of
+    /// iterations, when the runs release boxes (pick-and-place).
+    pub release_success: Option<Band>,
     /// Tasks solved so far (count), for a taskset of more than one task.
     pub tasks_solved: Option<Band>,
     /// Mean total timesteps at which each task ended (steps).
@@ -108,6 +111,10 @@ impl LearningCurves {
 
     fn has_evaluation_panel(&self) -> bool {
         self.series.iter().any(|s| s.evaluation.is_some())
+    }
+
+    fn has_release_panel(&self) -> bool {
+        self.series.iter().any(|s| s.release_success.is_some())
     }
 
     fn x_max(&self) -> f64 {
@@ -210,7 +217,10 @@ impl LearningCurves {
 impl Figure for LearningCurves {
     fn size(&self) -> (u32, u32) {
         let caption = CAPTION_LINE * self.caption.len() as u32 + 10;
-        let panels = 2 + u32::from(self.has_evaluation_panel()) + u32::from(self.has_tasks_panel());
+        let panels = 2
+            + u32::from(self.has_evaluation_panel())
+            + u32::from(self.has_release_panel())
+            + u32::from(self.has_tasks_panel());
         (WIDTH, TITLE_HEIGHT + panels * PANEL_HEIGHT + caption)
     }
 
@@ -246,6 +256,20 @@ impl Figure for LearningCurves {
                 |s| s.evaluation.as_ref(),
                 None,
                 0,
+                Y_LABELS,
+            )?;
+            rest
+        } else {
+            rest
+        };
+        let rest = if self.has_release_panel() {
+            let (panel, rest) = rest.split_vertically(PANEL_HEIGHT);
+            self.panel(
+                &panel,
+                "release success",
+                |s| s.release_success.as_ref(),
+                Some((0.0, 1.05)),
+                1,
                 Y_LABELS,
             )?;
             rest
