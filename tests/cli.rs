@@ -326,6 +326,17 @@ fn train_writes_a_run_directory_and_resumes_it() {
         !status.contains("releases"),
         "a maze has no releases: {status}"
     );
+    // The two H-V subpolicies' action std, moved from its start at 1 by the updates.
+    let std_line = status
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("action std per subpolicy: "))
+        .unwrap_or_else(|| panic!("no action std in {status}"));
+    let std: Vec<f32> = std_line.split(", ").map(|v| v.parse().unwrap()).collect();
+    assert_eq!(std.len(), 2, "{std_line}");
+    assert!(
+        std.iter().all(|&s| s > 0.5 && s < 1.5 && s != 1.0),
+        "{std_line}"
+    );
     let kept = scratch("kept");
     let printed = stdout(&mphrl(&["snapshot", d, "--into", kept.to_str().unwrap()]));
     let copy = kept.join("point-l-maze-mphrl").join("seed-0");

@@ -1,15 +1,15 @@
 //! The health of runs at a glance (`mphrl status`): where each run is, how fast it goes,
 //! when its task's budget runs out, whether a process trains it now, and how old its
 //! checkpoint is, where its reward comes from (each term's mean per step in the last
-//! iteration), and for pick-and-place how often its releases succeed; read from the run
-//! directory's files alone.
+//! iteration), its subpolicies' action std, and for pick-and-place how often its releases
+//! succeed; read from the run directory's files alone.
 
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
 use super::results::{release_success, ResultsError, RunResults, RunStatus, RELEASE_WINDOW};
 use crate::io::FileLock;
-use crate::lifelong::Run;
+use crate::lifelong::{load_checkpoint, Run};
 
 /// Iterations whose speed is averaged for the estimate.
 const SPEED_WINDOW: usize = 10;
@@ -34,6 +34,11 @@ pub struct RunHealth {
     /// Releases in the rollouts of the current task's last [`RELEASE_WINDOW`] iterations
     /// and the fraction that succeeded (pick-and-place; none without a release).
     pub releases: Option<(u64, f64)>,
+    /// Each subpolicy's action standard deviation in the checkpoint, exp(log σ) averaged
+    /// over the action dimensions (the actions' units; none without a readable
+    /// checkpoint). With Table 1's entropy coefficient 0 nothing holds it up: a collapse
+    /// is what a log-std floor (`agent.ppo.log_std_min`) would prevent.
+    pub action_std: Option<Vec<f32>>,
 }
 
 impl RunHealth {
@@ -60,7 +65,15 @@ impl RunHealth {
             .and_then(|m| m.modified())
             .ok()
             .map(|t| SystemTime::now().duration_since(t).unwrap_or_default());
+        let action_std = load_checkpoint(dir).ok().map(|(_, agent)| {
+            let log_std = &agent.policy.log_std;
+            log_std
+                .iter()
+                .map(|l| l.iter().map(|x| x.exp()).sum::<f32>() / l.len().max(1) as f32)
+                .collect()
+        });
         Ok(Self {
+            action_std,
             moving_success: last.map(|p| p.moving_success_rate),
             last_return: results
                 .curve
@@ -144,6 +157,10 @@ impl std::fmt::Display for RunHealth {
                 .map(|(n, v)| format!("{n} {v:+.3}"))
                 .collect();
             writeln!(f, "  reward per step: {}", terms.join(", "))?;
+        }
+        if let Some(std) = &self.action_std {
+            let std: Vec<String> = std.iter().map(|s| format!("{s:.3}")).collect();
+            writeln!(f, "  action std per subpolicy: {}", std.join(", "))?;
         }
         if let Some((n, rate)) = self.releases {
             writeln!(
