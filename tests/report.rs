@@ -72,6 +72,22 @@ fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: 
     std::fs::write(dir.join("metrics.csv"), metrics).unwrap();
 }
 
+/// Rewrites `dir`'s metrics.csv, `edit` taking each line's index (0: the header) and fields.
+fn edit_metrics(dir: &Path, edit: impl Fn(usize, &mut Vec<String>)) {
+    let metrics = dir.join("metrics.csv");
+    let text = std::fs::read_to_string(&metrics).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            edit(i, &mut f);
+            f.join(",")
+        })
+        .collect();
+    std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
+}
+
 fn load(dirs: &[PathBuf]) -> Report {
     Report::load(dirs).unwrap()
 }
@@ -289,37 +305,20 @@ fn evaluation_curves_hold_each_seeds_last_evaluation() {
     assert!(none.curves().series[0].evaluation.is_none());
     // Seed a evaluates after iterations 2 and 4 (returns 10 and 30); seed b's file predates
     // the release and evaluation columns.
-    let metrics = a.join("metrics.csv");
-    let text = std::fs::read_to_string(&metrics).unwrap();
     let col = METRICS_HEADER
         .iter()
         .position(|&c| c == "eval_mean_return")
         .unwrap();
-    let edited: Vec<String> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
-            match i {
-                2 => f[col] = "10".into(),
-                4 => f[col] = "30".into(),
-                _ => {}
-            }
-            f.join(",")
-        })
-        .collect();
-    std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
-    let metrics = b.join("metrics.csv");
+    edit_metrics(&a, |i, f| match i {
+        2 => f[col] = "10".into(),
+        4 => f[col] = "30".into(),
+        _ => {}
+    });
     let releases = METRICS_HEADER
         .iter()
         .position(|&c| c == "releases")
         .unwrap();
-    let old: Vec<String> = std::fs::read_to_string(&metrics)
-        .unwrap()
-        .lines()
-        .map(|l| l.split(',').take(releases).collect::<Vec<_>>().join(","))
-        .collect();
-    std::fs::write(&metrics, old.join("\n") + "\n").unwrap();
+    edit_metrics(&b, |_, f| f.truncate(releases));
     let runs = vec![RunResults::load(&a).unwrap(), RunResults::load(&b).unwrap()];
     assert!(runs[1].curve.iter().all(|p| p.eval_mean_return.is_nan()
         && p.releases == 0
@@ -344,25 +343,14 @@ fn release_success_curves_weight_the_window_by_releases_and_only_runs_that_relea
     let none = Report::new(vec![RunResults::load(&dir).unwrap()]).unwrap();
     assert!(none.curves().series[0].release_success.is_none());
     // Iterations 1-4 release 10 boxes at 20 %, none, 30 at 50 %, none: 17 of 40 by the end.
-    let metrics = dir.join("metrics.csv");
     let col = |name: &str| METRICS_HEADER.iter().position(|&c| c == name).unwrap();
     let (n, rate) = (col("releases"), col("release_success_rate"));
-    let text = std::fs::read_to_string(&metrics).unwrap();
-    let edited: Vec<String> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
-            match i {
-                1 => (f[n], f[rate]) = ("10".into(), "0.2".into()),
-                2 | 4 => (f[n], f[rate]) = ("0".into(), "NaN".into()),
-                3 => (f[n], f[rate]) = ("30".into(), "0.5".into()),
-                _ => {}
-            }
-            f.join(",")
-        })
-        .collect();
-    std::fs::write(&metrics, edited.join("\n") + "\n").unwrap();
+    edit_metrics(&dir, |i, f| match i {
+        1 => (f[n], f[rate]) = ("10".into(), "0.2".into()),
+        2 | 4 => (f[n], f[rate]) = ("0".into(), "NaN".into()),
+        3 => (f[n], f[rate]) = ("30".into(), "0.5".into()),
+        _ => {}
+    });
     let curves = Report::new(vec![RunResults::load(&dir).unwrap()])
         .unwrap()
         .curves();
