@@ -104,17 +104,83 @@ const CAPTION_LINE: u32 = 20;
 /// Plotters' default number of y labels.
 const Y_LABELS: usize = 11;
 
+/// One panel of the figure.
+struct Panel {
+    /// The y axis's description.
+    y_desc: &'static str,
+    /// The band a series draws in it (none: the series has no such curve).
+    band: fn(&CurveSeries) -> Option<&Band>,
+    /// A fixed y range (else the bands' range, padded).
+    fixed: Option<(f64, f64)>,
+    /// Decimals of the y labels.
+    decimals: usize,
+    /// Number of y labels.
+    labels: usize,
+}
+
+/// A panel with the default number of y labels.
+fn panel(
+    y_desc: &'static str,
+    band: fn(&CurveSeries) -> Option<&Band>,
+    fixed: Option<(f64, f64)>,
+    decimals: usize,
+) -> Panel {
+    Panel {
+        y_desc,
+        band,
+        fixed,
+        decimals,
+        labels: Y_LABELS,
+    }
+}
+
 impl LearningCurves {
-    fn has_tasks_panel(&self) -> bool {
-        self.series.iter().any(|s| s.tasks_solved.is_some())
-    }
-
-    fn has_evaluation_panel(&self) -> bool {
-        self.series.iter().any(|s| s.evaluation.is_some())
-    }
-
-    fn has_release_panel(&self) -> bool {
-        self.series.iter().any(|s| s.release_success.is_some())
+    /// The panels, top to bottom: success and return always; the evaluation's return, the
+    /// release success and the tasks solved when some series has them.
+    fn panels(&self) -> Vec<Panel> {
+        let any =
+            |band: fn(&CurveSeries) -> Option<&Band>| self.series.iter().any(|s| band(s).is_some());
+        let mut panels = vec![
+            panel(
+                "moving success rate",
+                |s| Some(&s.success),
+                Some((0.0, 1.05)),
+                1,
+            ),
+            panel("mean return", |s| Some(&s.mean_return), None, 0),
+        ];
+        if any(|s| s.evaluation.as_ref()) {
+            panels.push(panel(
+                "evaluation mean return",
+                |s| s.evaluation.as_ref(),
+                None,
+                0,
+            ));
+        }
+        if any(|s| s.release_success.as_ref()) {
+            panels.push(panel(
+                "release success",
+                |s| s.release_success.as_ref(),
+                Some((0.0, 1.05)),
+                1,
+            ));
+        }
+        if any(|s| s.tasks_solved.as_ref()) {
+            let most = self
+                .series
+                .iter()
+                .filter_map(|s| s.tasks_solved.as_ref()?.range())
+                .fold(1.0, |m: f64, (_, hi)| m.max(hi));
+            panels.push(Panel {
+                y_desc: "tasks solved",
+                band: |s| s.tasks_solved.as_ref(),
+                fixed: Some((0.0, most + 0.5)),
+                decimals: 0,
+                // One label per whole task (more would repeat rounded labels).
+                labels: (most as usize + 1).min(Y_LABELS),
+            });
+        }
+        panels
     }
 
     fn x_max(&self) -> f64 {
@@ -217,10 +283,7 @@ impl LearningCurves {
 impl Figure for LearningCurves {
     fn size(&self) -> (u32, u32) {
         let caption = CAPTION_LINE * self.caption.len() as u32 + 10;
-        let panels = 2
-            + u32::from(self.has_evaluation_panel())
-            + u32::from(self.has_release_panel())
-            + u32::from(self.has_tasks_panel());
+        let panels = self.panels().len() as u32;
         (WIDTH, TITLE_HEIGHT + panels * PANEL_HEIGHT + caption)
     }
 
@@ -229,73 +292,13 @@ impl Figure for LearningCurves {
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         area.fill(&WHITE)?;
-        let body = area.titled(&self.title, ("sans-serif", 22))?;
-        let (top, rest) = body.split_vertically(PANEL_HEIGHT);
-        let (middle, rest) = rest.split_vertically(PANEL_HEIGHT);
-        self.panel(
-            &top,
-            "moving success rate",
-            |s| Some(&s.success),
-            Some((0.0, 1.05)),
-            1,
-            Y_LABELS,
-        )?;
-        self.panel(
-            &middle,
-            "mean return",
-            |s| Some(&s.mean_return),
-            None,
-            0,
-            Y_LABELS,
-        )?;
-        let rest = if self.has_evaluation_panel() {
-            let (panel, rest) = rest.split_vertically(PANEL_HEIGHT);
-            self.panel(
-                &panel,
-                "evaluation mean return",
-                |s| s.evaluation.as_ref(),
-                None,
-                0,
-                Y_LABELS,
-            )?;
-            rest
-        } else {
-            rest
-        };
-        let rest = if self.has_release_panel() {
-            let (panel, rest) = rest.split_vertically(PANEL_HEIGHT);
-            self.panel(
-                &panel,
-                "release success",
-                |s| s.release_success.as_ref(),
-                Some((0.0, 1.05)),
-                1,
-                Y_LABELS,
-            )?;
-            rest
-        } else {
-            rest
-        };
-        let caption = if self.has_tasks_panel() {
-            let (bottom, caption) = rest.split_vertically(PANEL_HEIGHT);
-            let most = self
-                .series
-                .iter()
-                .filter_map(|s| s.tasks_solved.as_ref()?.range())
-                .fold(1.0, |m: f64, (_, hi)| m.max(hi));
-            self.panel(
-                &bottom,
-                "tasks solved",
-                |s| s.tasks_solved.as_ref(),
-                Some((0.0, most + 0.5)),
-                0,
-                // One label per whole task (more would repeat rounded labels).
-                (most as usize + 1).min(Y_LABELS),
-            )?;
-            caption
-        } else {
-            rest
-        };
+        let mut rest = area.titled(&self.title, ("sans-serif", 22))?;
+        for p in self.panels() {
+            let (panel, below) = rest.split_vertically(PANEL_HEIGHT);
+            self.panel(&panel, p.y_desc, p.band, p.fixed, p.decimals, p.labels)?;
+            rest = below;
+        }
+        let caption = rest;
         let font = ("sans-serif", 14).into_font();
         for (k, line) in self.caption.iter().enumerate() {
             caption.draw(&Text::new(
