@@ -150,9 +150,8 @@ fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -
             EnvConfig::AntMaze {
                 tasks,
                 // The mass matrix once per physics step: it passes every ant fidelity test
-                // and runs 2.5× the faithful setting (README, Physics fidelity), which
-                // turns the 10-Maze pair from days into hours. The L-Maze and D-Maze
-                // results in README were run on the faithful setting.
+                // and steps 2.5× as fast as the faithful setting (README, Physics
+                // fidelity). The L-Maze and D-Maze results in README were run faithful.
                 config: AntMazeConfig {
                     sim: SimConfig::mass_matrix_per_step(),
                     ..AntMazeConfig::default()

@@ -1,8 +1,8 @@
 //! Learning curves over seeds: panels of the moving success rate, the mean return, (when
 //! the runs evaluate) the evaluation's mean return, (when they release boxes) the release
 //! success and (for a lifelong taskset) the tasks solved so far against total timesteps,
-//! one line per group (the mean over seeds) with a shaded band (min to max over seeds), and the mean
-//! timesteps at which each task ended.
+//! one line per group (the mean over seeds) with a shaded band (min to max over seeds),
+//! and the mean timesteps at which each task ended.
 
 use std::path::Path;
 
