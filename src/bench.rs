@@ -17,6 +17,7 @@ use crate::env::{
     AntMaze, AntMazeConfig, Env, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
     PointMazeConfig, VecEnv,
 };
+use crate::experiment::presets::ant_maze_config;
 use crate::maze::Maze;
 use crate::sim::SimConfig;
 
@@ -268,7 +269,7 @@ pub fn ant_setting(
 
 /// Environment throughput: the ant maze (faithful setting with our contacts and with
 /// Rapier's, fast setting, faithful with the mass matrix per step), the point maze, pick-and-place (random and expert actions),
-/// one lidar scan, and the VecEnv on 1 and 2 threads.
+/// one lidar scan, and the VecEnv on 1 and 2 threads (the ant presets' setting).
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
     let mut out = vec![
@@ -294,7 +295,11 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
             "faithful, mass matrix per step, 1 core",
             &SimConfig::mass_matrix_per_step(),
             window,
-            &["mujoco_raw_ant_euler", "gym_antmaze_umaze"],
+            &[
+                "mujoco_raw_ant_euler",
+                "mujoco_raw_ant_rk4",
+                "gym_antmaze_umaze",
+            ],
         ),
         BenchResult {
             name: "point maze, 1 core".into(),
@@ -346,14 +351,16 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         detail: None,
     });
     for threads in [1, 2] {
-        let envs = (0..8).map(|_| bench_ant(&SimConfig::default())).collect();
+        let envs = (0..8)
+            .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
+            .collect();
         let mut v = VecEnv::new(envs, 0).with_threads(threads);
         // Each actor runs a segment of 32 steps with its own action stream, as rollout
         // collection does (no barrier between steps).
         let mut rngs: Vec<ChaCha8Rng> =
             (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
         out.push(BenchResult {
-            name: format!("VecEnv 8 ant mazes, {threads} thread(s)"),
+            name: format!("VecEnv 8 ant mazes (presets' setting), {threads} thread(s)"),
             rate: measure(window, || {
                 v.par_actors(&mut rngs, |_, actor, rng| {
                     let mut a = [0.0; 8];
@@ -373,7 +380,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
 }
 
 /// Learning throughput: the full training iteration (collection + update) of MPHRL and
-/// PPO on the ant maze and the point maze on every core, one act of the mixture policy,
+/// PPO on the ant maze (the presets' physics setting) and the point maze on every core, one act of the mixture policy,
 /// and one PPO minibatch update.
 pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
     use crate::mphrl::{Agent, AgentConfig, Method, PpoConfig, TaskProgress};
@@ -398,13 +405,13 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
         timesteps: 0,
         budget: 30_000_000,
     };
-    for (world, steps) in [("ant maze", 256), ("point maze", 2048)] {
+    for (world, steps) in [("ant maze (presets' setting)", 256), ("point maze", 2048)] {
         for method in [Method::Mphrl, Method::Ppo] {
             let config = agent_config(method, steps);
             let envs: Vec<Box<dyn Env>> = (0..config.ppo.actors)
                 .map(|_| -> Box<dyn Env> {
-                    if world == "ant maze" {
-                        Box::new(AntMaze::new(maze.clone(), AntMazeConfig::default()))
+                    if world.starts_with("ant") {
+                        Box::new(AntMaze::new(maze.clone(), ant_maze_config()))
                     } else {
                         Box::new(PointMaze::new(maze.clone(), PointMazeConfig::default()))
                     }
@@ -423,7 +430,7 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
                     r.len()
                 }),
                 unit: "timesteps/s",
-                reference: if world == "ant maze" {
+                reference: if world.starts_with("ant") {
                     &["sb3_ppo_ant_v5"]
                 } else {
                     &[]
@@ -437,7 +444,7 @@ pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
     {
         let config = agent_config(Method::Mphrl, 2048);
         let envs: Vec<AntMaze> = (0..16)
-            .map(|_| AntMaze::new(maze.clone(), AntMazeConfig::default()))
+            .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
             .collect();
         let mut v = VecEnv::new(envs, 0);
         let mut agent =

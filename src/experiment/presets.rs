@@ -137,6 +137,16 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
 }
 
 /// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
+/// The ant maze presets' environment: the mass matrix once per physics step, which passes
+/// every ant fidelity test and steps 2.5× as fast as the faithful setting (README, Physics
+/// fidelity). The L-Maze and D-Maze results in README were run faithful.
+pub fn ant_maze_config() -> AntMazeConfig {
+    AntMazeConfig {
+        sim: SimConfig::mass_matrix_per_step(),
+        ..AntMazeConfig::default()
+    }
+}
+
 fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -> TrainConfig {
     let (env, budget) = match world {
         World::Point => (
@@ -149,13 +159,7 @@ fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -
         World::Ant => (
             EnvConfig::AntMaze {
                 tasks,
-                // The mass matrix once per physics step: it passes every ant fidelity test
-                // and steps 2.5× as fast as the faithful setting (README, Physics
-                // fidelity). The L-Maze and D-Maze results in README were run faithful.
-                config: AntMazeConfig {
-                    sim: SimConfig::mass_matrix_per_step(),
-                    ..AntMazeConfig::default()
-                },
+                config: ant_maze_config(),
             },
             30_000_000,
         ),
