@@ -170,18 +170,70 @@ pub const NO_REFERENCE: &str = "ours only; for ratios measured side by side, run
 /// Runs `step` (which does some work and returns how many items it did) for three windows
 /// of `window` each after one warm-up window; returns the median rate [items/s].
 pub fn measure(window: Duration, mut step: impl FnMut() -> usize) -> f64 {
-    let mut run = || {
-        let t = Instant::now();
-        let mut items = 0;
-        while t.elapsed() < window {
-            items += black_box(step());
-        }
-        items as f64 / t.elapsed().as_secs_f64()
-    };
-    run();
-    let mut rates = [run(), run(), run()];
+    window_rate(&mut step, window);
+    let mut rates = [(); 3].map(|_| window_rate(&mut step, window));
     rates.sort_by(f64::total_cmp);
     rates[1]
+}
+
+/// Runs `step` for one window; its rate [items/s].
+fn window_rate(step: &mut dyn FnMut() -> usize, window: Duration) -> f64 {
+    let t = Instant::now();
+    let mut items = 0;
+    while t.elapsed() < window {
+        items += black_box(step());
+    }
+    items as f64 / t.elapsed().as_secs_f64()
+}
+
+/// Two cases measured in alternating windows ([`measure_pair`]).
+#[derive(Clone, Debug)]
+pub struct PairRates {
+    /// The first case's median rate over its windows [items/s].
+    pub a: f64,
+    /// The second case's median rate [items/s].
+    pub b: f64,
+    /// `b / a` of each pair of adjacent windows, sorted.
+    pub ratios: Vec<f64>,
+}
+
+impl PairRates {
+    /// The ratio's median and range, against the first case called `a_name`.
+    pub fn ratio_detail(&self, a_name: &str) -> String {
+        let n = self.ratios.len();
+        format!(
+            "{:.2}x {a_name} (median of {n} alternating window pairs; range {:.2}-{:.2})",
+            self.ratios[n / 2],
+            self.ratios[0],
+            self.ratios[n - 1]
+        )
+    }
+}
+
+/// Runs `a` and `b` (each does some work and returns how many items) in alternating
+/// windows, 15 of each of a fifth of `window` after one warm-up window each, so that a
+/// change of the host's speed during the measurement moves both alike.
+pub fn measure_pair(
+    window: Duration,
+    mut a: impl FnMut() -> usize,
+    mut b: impl FnMut() -> usize,
+) -> PairRates {
+    const PAIR_ROUNDS: usize = 15;
+    window_rate(&mut a, window);
+    window_rate(&mut b, window);
+    let short = window / 5;
+    let (mut ra, mut rb): (Vec<f64>, Vec<f64>) = (0..PAIR_ROUNDS)
+        .map(|_| (window_rate(&mut a, short), window_rate(&mut b, short)))
+        .unzip();
+    let mut ratios: Vec<f64> = ra.iter().zip(&rb).map(|(a, b)| b / a).collect();
+    for v in [&mut ra, &mut rb, &mut ratios] {
+        v.sort_by(f64::total_cmp);
+    }
+    PairRates {
+        a: ra[PAIR_ROUNDS / 2],
+        b: rb[PAIR_ROUNDS / 2],
+        ratios,
+    }
 }
 
 /// The maze the environment benchmarks run in (10-Maze task 1: 22 walls).
@@ -350,30 +402,40 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         reference: &[],
         detail: None,
     });
-    for threads in [1, 2] {
-        let envs = (0..8)
-            .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
-            .collect();
-        let mut v = VecEnv::new(envs, 0).with_threads(threads);
-        // Each actor runs a segment of 32 steps with its own action stream, as rollout
-        // collection does (no barrier between steps).
-        let mut rngs: Vec<ChaCha8Rng> =
-            (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
+    // 1 and 2 threads in alternating windows, so that the host's drift (often larger than
+    // the ratio's margin here) moves both alike.
+    let mut vec_envs: Vec<(VecEnv<AntMaze>, Vec<ChaCha8Rng>)> = [1, 2]
+        .into_iter()
+        .map(|threads| {
+            let envs = (0..8)
+                .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
+                .collect();
+            let v = VecEnv::new(envs, 0).with_threads(threads);
+            let rngs = (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
+            (v, rngs)
+        })
+        .collect();
+    // Each actor runs a segment of 32 steps with its own action stream, as rollout
+    // collection does (no barrier between steps).
+    let segment = |(v, rngs): &mut (VecEnv<AntMaze>, Vec<ChaCha8Rng>)| {
+        v.par_actors(rngs, |_, actor, rng| {
+            let mut a = [0.0; 8];
+            for _ in 0..32 {
+                a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
+                black_box(actor.step(&a));
+            }
+        });
+        v.len() * 32
+    };
+    let (one, two) = vec_envs.split_at_mut(1);
+    let pair = measure_pair(window, || segment(&mut one[0]), || segment(&mut two[0]));
+    for (threads, rate) in [(1, pair.a), (2, pair.b)] {
         out.push(BenchResult {
             name: format!("VecEnv 8 ant mazes (presets' setting), {threads} thread(s)"),
-            rate: measure(window, || {
-                v.par_actors(&mut rngs, |_, actor, rng| {
-                    let mut a = [0.0; 8];
-                    for _ in 0..32 {
-                        a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
-                        black_box(actor.step(&a));
-                    }
-                });
-                v.len() * 32
-            }),
+            rate,
             unit: "env steps/s",
             reference: &[],
-            detail: None,
+            detail: (threads == 2).then(|| pair.ratio_detail("1 thread")),
         });
     }
     out
