@@ -1,0 +1,35 @@
+#!/bin/sh
+# Keeps long runs' resumable state in the repository while they train.
+#
+#   results/keep.sh [--every SECONDS] RUN_DIR...   (from the crate directory; default every 1800 s)
+#
+# Each round: `mphrl snapshot RUN_DIR... --into results/checkpoints` (consistent while the
+# runs write), `results/make.sh results/runs` (so the committed tables match the copies, which
+# tests/report.rs checks), then a commit of only the snapshotted copies and the reports they
+# feed. Nothing else in the working tree is staged or committed. Stop it with Ctrl-C or kill.
+# A session can end at any time: with this running, at most one interval of training is redone.
+set -u
+every=1800
+if [ "${1:-}" = --every ]; then every=$2; shift 2; fi
+[ $# -gt 0 ] || { echo "usage: results/keep.sh [--every SECONDS] RUN_DIR..." >&2; exit 2; }
+MPHRL=${MPHRL:-target/release/mphrl}
+export MPHRL
+while true; do
+  sleep "$every"
+  "$MPHRL" snapshot "$@" --into results/checkpoints || continue
+  sh results/make.sh results/runs > /dev/null || continue
+  paths=""
+  for d in "$@"; do
+    preset=$(basename "$(dirname "$d")")
+    paths="$paths results/checkpoints/$preset"
+  done
+  # The experiment reports make.sh changed (directories with a table.md; nothing else).
+  reports=""
+  for r in $(git status --porcelain -- results | awk '{print $2}' | cut -d/ -f1-2 | sort -u); do
+    [ -f "$r/table.md" ] && reports="$reports $r"
+  done
+  # shellcheck disable=SC2086
+  git add $paths $reports && git commit -q -m "results: long runs' checkpoints and reports (results/keep.sh)" -- $paths $reports \
+    || echo "keep.sh: commit failed, retrying next round" >&2
+  date -u +"keep.sh: committed at %H:%M UTC"
+done
