@@ -320,8 +320,9 @@ pub fn ant_setting(
 }
 
 /// Environment throughput: the ant maze (faithful setting with our contacts and with
-/// Rapier's, fast setting, faithful with the mass matrix per step), the point maze, pick-and-place (random and expert actions),
-/// one lidar scan, and the VecEnv on 1 and 2 threads (the ant presets' setting).
+/// Rapier's, fast setting, faithful with the mass matrix per step), the point maze,
+/// pick-and-place (random and expert actions), one lidar scan, and the VecEnv on 1 and 2
+/// threads (the ant presets' setting).
 pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     let maze = bench_maze();
     let mut out = vec![
@@ -442,8 +443,8 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
 }
 
 /// Learning throughput: the full training iteration (collection + update) of MPHRL and
-/// PPO on the ant maze (the presets' physics setting) and the point maze on every core, one act of the mixture policy,
-/// and one PPO minibatch update.
+/// PPO on the ant maze (the presets' physics setting) and the point maze on every core,
+/// one act of the mixture policy, and one PPO minibatch update.
 pub fn learning_benchmarks(window: Duration) -> Vec<BenchResult> {
     use crate::mphrl::{Agent, AgentConfig, Method, PpoConfig, TaskProgress};
     use crate::nn::MlpWorkspace;

@@ -136,10 +136,9 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
     }
 }
 
-/// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
 /// The ant maze presets' environment: the mass matrix once per physics step, which passes
-/// every ant fidelity test and steps 2.5× as fast as the faithful setting (README, Physics
-/// fidelity). The L-Maze and D-Maze results in README were run faithful.
+/// every ant fidelity test and steps about 1.5× as fast as the faithful setting (README,
+/// Physics fidelity). The L-Maze and D-Maze results in README were run faithful.
 pub fn ant_maze_config() -> AntMazeConfig {
     AntMazeConfig {
         sim: SimConfig::mass_matrix_per_step(),
@@ -147,6 +146,7 @@ pub fn ant_maze_config() -> AntMazeConfig {
     }
 }
 
+/// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
 fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -> TrainConfig {
     let (env, budget) = match world {
         World::Point => (
