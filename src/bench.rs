@@ -405,17 +405,15 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
     });
     // 1 and 2 threads in alternating windows, so that the host's drift (often larger than
     // the ratio's margin here) moves both alike.
-    let mut vec_envs: Vec<(VecEnv<AntMaze>, Vec<ChaCha8Rng>)> = [1, 2]
-        .into_iter()
-        .map(|threads| {
-            let envs = (0..8)
-                .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
-                .collect();
-            let v = VecEnv::new(envs, 0).with_threads(threads);
-            let rngs = (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
-            (v, rngs)
-        })
-        .collect();
+    let vec_env = |threads| {
+        let envs = (0..8)
+            .map(|_| AntMaze::new(maze.clone(), ant_maze_config()))
+            .collect();
+        let v = VecEnv::new(envs, 0).with_threads(threads);
+        let rngs: Vec<ChaCha8Rng> = (0..v.len() as u64).map(ChaCha8Rng::seed_from_u64).collect();
+        (v, rngs)
+    };
+    let (mut one, mut two) = (vec_env(1), vec_env(2));
     // Each actor runs a segment of 32 steps with its own action stream, as rollout
     // collection does (no barrier between steps).
     let segment = |(v, rngs): &mut (VecEnv<AntMaze>, Vec<ChaCha8Rng>)| {
@@ -428,8 +426,7 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
         });
         v.len() * 32
     };
-    let (one, two) = vec_envs.split_at_mut(1);
-    let pair = measure_pair(window, || segment(&mut one[0]), || segment(&mut two[0]));
+    let pair = measure_pair(window, || segment(&mut one), || segment(&mut two));
     for (threads, rate) in [(1, pair.a), (2, pair.b)] {
         out.push(BenchResult {
             name: format!("VecEnv 8 ant mazes (presets' setting), {threads} thread(s)"),
