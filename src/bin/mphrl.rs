@@ -716,7 +716,9 @@ fn render(
     let gif = out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
-    let trace = if let EnvConfig::PickPlace { config: pp, .. } = &config.env {
+    // A pick-and-place episode starts from the first drop, as the evaluation's do: the
+    // picture is of the whole sequence, whatever start distribution trained it.
+    let trace = if let EnvConfig::PickPlace { config: pp, .. } = &config.env.standard_start() {
         let Some(task) = task else {
             bail!(
                 "{}: a pick-and-place run: give --task",
