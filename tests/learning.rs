@@ -4,6 +4,8 @@
 use crate::common;
 
 use mphrl::env::{LabelScheme, PointMazeConfig};
+use mphrl::experiment::results::RunStatus;
+use mphrl::experiment::status::RunHealth;
 use mphrl::experiment::{EnvConfig, TrainConfig};
 use mphrl::lifelong::{IterationRecord, LifelongConfig, Observer, Run, RunInfo, TaskRecord};
 use mphrl::mphrl::model_primitive::Transitions;
@@ -371,6 +373,24 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
         assert!(!run.train(Some(stop), &mut Recorder::default()).unwrap());
         assert_eq!(run.state().total_timesteps, stop);
         drop(run);
+        if stop == first {
+            // At the task's end the run stands at the next task, before its first
+            // iteration: nothing of the finished task is shown as the new one's.
+            let health = RunHealth::of(&parts).unwrap();
+            assert_eq!(
+                health.results.status(),
+                RunStatus::InProgress {
+                    task: 1,
+                    task_timesteps: 0
+                }
+            );
+            assert_eq!((health.moving_success, health.last_return), (None, None));
+            let shown = health.to_string();
+            assert!(
+                shown.contains("task 2/2") && shown.contains("moving success –"),
+                "{shown}"
+            );
+        }
         run = Run::resume(config.clone(), &parts).unwrap();
     }
     drop(run);

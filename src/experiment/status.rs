@@ -19,9 +19,10 @@ const SPEED_WINDOW: usize = 10;
 pub struct RunHealth {
     /// The run's results (configuration, finished tasks, curve).
     pub results: RunResults,
-    /// Moving success rate of the last iteration (fraction).
+    /// Moving success rate of the current task's last iteration (fraction; none before
+    /// the task's first iteration: a run stopped at a task's end is at the next one).
     pub moving_success: Option<f64>,
-    /// Mean return of the last iteration in which episodes ended.
+    /// Mean return of the current task's last iteration in which episodes ended.
     pub last_return: Option<f64>,
     /// Mean speed of the last iterations (env steps/s of wall time).
     pub steps_per_second: Option<f64>,
@@ -45,7 +46,19 @@ impl RunHealth {
     /// Reads the run in `dir`.
     pub fn of(dir: &Path) -> Result<Self, ResultsError> {
         let results = RunResults::load(dir)?;
-        let last = results.curve.last();
+        // The current task's iterations: what the task's success and returns are read from.
+        let task = match results.status() {
+            RunStatus::InProgress { task, .. } => Some(task),
+            RunStatus::Finished => results.curve.last().map(|p| p.task),
+        };
+        let current = results.curve.len()
+            - results
+                .curve
+                .iter()
+                .rev()
+                .take_while(|p| Some(p.task) == task)
+                .count();
+        let current = &results.curve[current..];
         let recent = &results.curve[results.curve.len().saturating_sub(SPEED_WINDOW)..];
         let steps_per_second = (!recent.is_empty())
             .then(|| recent.iter().map(|p| p.steps_per_second).sum::<f64>() / recent.len() as f64)
@@ -74,9 +87,8 @@ impl RunHealth {
         });
         Ok(Self {
             action_std,
-            moving_success: last.map(|p| p.moving_success_rate),
-            last_return: results
-                .curve
+            moving_success: current.last().map(|p| p.moving_success_rate),
+            last_return: current
                 .iter()
                 .rev()
                 .map(|p| p.mean_return)
@@ -85,11 +97,10 @@ impl RunHealth {
             to_budget,
             holder: FileLock::holder(&Run::lock_path(dir)),
             checkpoint_age,
-            releases: results
-                .curve
+            releases: current
                 .len()
                 .checked_sub(1)
-                .and_then(|i| release_success(&results.curve, i)),
+                .and_then(|i| release_success(current, i)),
             results,
         })
     }
