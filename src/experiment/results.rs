@@ -171,6 +171,26 @@ impl RunResults {
         }
     }
 
+    /// The iterations of the task the run stands at (in progress) or ended in (finished):
+    /// the curve's trailing points of that task, empty before the task's first iteration.
+    pub fn task_curve(&self) -> &[CurvePoint] {
+        let task = match self.status() {
+            RunStatus::InProgress { task, .. } => task,
+            RunStatus::Finished => match self.curve.last() {
+                Some(p) => p.task,
+                None => return &[],
+            },
+        };
+        let start = self.curve.len()
+            - self
+                .curve
+                .iter()
+                .rev()
+                .take_while(|p| p.task == task)
+                .count();
+        &self.curve[start..]
+    }
+
     /// Environment steps of the whole run so far (steps).
     pub fn total_timesteps(&self) -> u64 {
         self.curve.last().map_or(0, |p| p.timesteps)

@@ -46,19 +46,7 @@ impl RunHealth {
     /// Reads the run in `dir`.
     pub fn of(dir: &Path) -> Result<Self, ResultsError> {
         let results = RunResults::load(dir)?;
-        // The current task's iterations: what the task's success and returns are read from.
-        let task = match results.status() {
-            RunStatus::InProgress { task, .. } => Some(task),
-            RunStatus::Finished => results.curve.last().map(|p| p.task),
-        };
-        let current = results.curve.len()
-            - results
-                .curve
-                .iter()
-                .rev()
-                .take_while(|p| Some(p.task) == task)
-                .count();
-        let current = &results.curve[current..];
+        let current = results.task_curve();
         let recent = &results.curve[results.curve.len().saturating_sub(SPEED_WINDOW)..];
         let steps_per_second = (!recent.is_empty())
             .then(|| recent.iter().map(|p| p.steps_per_second).sum::<f64>() / recent.len() as f64)
