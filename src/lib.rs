@@ -29,6 +29,7 @@ pub mod expert;
 pub mod io;
 pub mod lifelong;
 pub mod maze;
+pub mod motion_reference;
 pub mod mphrl;
 
 pub mod nn;

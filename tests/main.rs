@@ -17,4 +17,5 @@ mod pick_place;
 mod render;
 mod report;
 mod robot;
+mod soft_limits;
 mod vendor;

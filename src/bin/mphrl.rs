@@ -255,6 +255,17 @@ enum Command {
         /// keys, or a named one), its speed and fidelity figures; repeatable.
         #[arg(long)]
         physics: Vec<String>,
+        /// Instead of speeds: the ant in motion at each `--physics` setting (default: the
+        /// ant presets'), as `benches/reference/fidelity.py` measures MuJoCo's.
+        #[arg(long)]
+        fidelity: bool,
+        /// With `--fidelity`: random-action episodes (seeds 0..N).
+        #[arg(long, default_value_t = 100)]
+        seeds: u64,
+        /// With `--fidelity`: MuJoCo's figures (`fidelity.json` from
+        /// `benches/reference/fidelity.py`), checked against ours.
+        #[arg(long)]
+        mujoco: Option<PathBuf>,
     },
 }
 
@@ -543,12 +554,35 @@ fn run(cli: Cli) -> Result<()> {
             seconds,
             reference,
             physics,
+            fidelity,
+            seeds,
+            mujoco,
         } => {
             let window = mphrl::bench::parse_seconds("--seconds", &seconds)?;
             let extra = physics
                 .iter()
                 .map(|p| Ok((p, mphrl::sim::SimConfig::setting(p)?)))
                 .collect::<Result<Vec<_>, mphrl::sim::PhysicsError>>()?;
+            if fidelity {
+                let mujoco = mujoco
+                    .map(|p| mphrl::motion_reference::MotionReference::from_file(&p))
+                    .transpose()?;
+                let presets_name = "the ant presets'".to_string();
+                let presets = (
+                    &presets_name,
+                    mphrl::experiment::presets::ant_maze_config().sim,
+                );
+                for (name, sim) in std::iter::once(&presets).chain(&extra) {
+                    say!("{name} ({})", sim.describe());
+                    let motion = mphrl::env::ant_motion::Motion::measure(sim, seeds, 1000);
+                    say!("{motion}");
+                    if let Some(mj) = &mujoco {
+                        let checks = mphrl::motion_reference::checks(&motion, mj);
+                        say!("{}", mphrl::motion_reference::table(&checks));
+                    }
+                }
+                return Ok(());
+            }
             let reference = reference
                 .map(|p| mphrl::bench::Reference::from_file(&p))
                 .transpose()?;

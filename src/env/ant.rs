@@ -40,12 +40,15 @@ pub struct AntBody {
     initial: WorldSnapshot,
     start: AntState,
     substeps: usize,
+    /// Whether start states are clamped into the joint limits (Rapier's stiff limits).
+    clamp_start: bool,
 }
 
 impl AntBody {
-    /// Builds the world: the ant standing at `start_xy` (torso at 0.75 m, hips at 0,
-    /// ankles at their nearest limit: 0 is outside the limits and MuJoCo's soft limit throws
-    /// them there within 0.15 s, a hard limit would snap them), on the floor, among `walls`.
+    /// Builds the world: the ant standing at `start_xy` (torso at 0.75 m, hips at 0), on the
+    /// floor, among `walls`. With `sim.mujoco_limits` the ankles start at 0 as MuJoCo's
+    /// (outside their limits, which throw the legs down within 0.15 s); with Rapier's stiff
+    /// limits, which would snap them, at their nearest limit.
     pub fn new(sim: &SimConfig, walls: &[WallBox], start_xy: [f32; 2]) -> Self {
         let mut world = World::new(sim);
         world.add_floor(FRICTION);
@@ -68,7 +71,10 @@ impl AntBody {
         )
         .expect("the shipped ant inserts");
         let mut q = [0.0; 8];
-        robot.clamp_to_limits(&mut q);
+        let clamp_start = !sim.mujoco_limits;
+        if clamp_start {
+            robot.clamp_to_limits(&mut q);
+        }
         let start = AntState {
             position: Vector::new(start_xy[0], start_xy[1], robot::ant::INITIAL_HEIGHT),
             rotation: Rotation::IDENTITY,
@@ -86,6 +92,7 @@ impl AntBody {
             initial,
             start,
             substeps: sim.substeps,
+            clamp_start,
         };
         body.set_state(&body.start.clone());
         body.initial = body.world.snapshot();
@@ -114,7 +121,7 @@ impl AntBody {
 
     /// Restores the start state, then adds Gymnasium Ant's reset noise drawn from `seed`
     /// (`noise` = 0.1: U(±noise) on the 15 qpos entries, torso position, quaternion
-    /// (renormalized) and hinge angles (kept inside the limits); noise·N(0, 1) on the 14
+    /// (renormalized) and hinge angles (kept inside stiff limits); noise·N(0, 1) on the 14
     /// qvel entries, the angular part in the torso frame). `noise` 0 gives the start state.
     /// The recorded contact wrenches are cleared.
     pub fn reset(&mut self, seed: u64, noise: f32) {
@@ -141,7 +148,9 @@ impl AntBody {
         let rotation = quat.normalize();
         let mut q = s.q;
         q.iter_mut().for_each(|qi| *qi += u());
-        self.robot.clamp_to_limits(&mut q);
+        if self.clamp_start {
+            self.robot.clamp_to_limits(&mut q);
+        }
         let mut n = || noise * rng.sample::<f32, _>(StandardNormal);
         let linvel = s.linvel + Vector::new(n(), n(), n());
         let angvel_local = Vector::new(n(), n(), n());

@@ -5,6 +5,7 @@
 pub mod ant;
 pub mod ant_fidelity;
 pub mod ant_maze;
+pub mod ant_motion;
 pub mod pick_place;
 pub mod point_maze;
 pub mod stacker;

@@ -184,6 +184,7 @@ impl Default for PickPlaceConfig {
                 contact_damping_ratio: 1.0,
                 contact_skin: 0.0,
                 mass_matrix_per_step: false,
+                ..SimConfig::default()
             },
             joint_noise: 0.05,
             box_noise: 0.01,

@@ -121,7 +121,7 @@ impl SimConfig {
     /// One line: step, substeps, solver iterations, contacts and the mass-matrix rule.
     pub fn describe(&self) -> String {
         format!(
-            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m{}",
+            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m{}{}",
             self.dt,
             self.substeps,
             self.solver_iterations,
@@ -132,6 +132,13 @@ impl SimConfig {
                 ", mass matrix per step"
             } else {
                 ""
+            },
+            if self.mujoco_limits {
+                let [t, z] = self.limit_solref;
+                let [d0, d1, w] = self.limit_solimp;
+                format!(", MuJoCo limits solref {t} {z} solimp {d0} {d1} {w}")
+            } else {
+                String::new()
             }
         )
     }

@@ -31,6 +31,15 @@ pub struct SimConfig {
     /// solver iteration (the patched Rapier's per-step freeze, `vendor/rapier3d.patch`):
     /// cheaper, not exact; `false` (Rapier's behaviour) in the faithful setting.
     pub mass_matrix_per_step: bool,
+    /// Joint limits with MuJoCo's soft-constraint law (the patched Rapier's
+    /// `MujocoSoftLimits`, from `limit_solref` and `limit_solimp`) instead of Rapier's stiff
+    /// multibody limits; `false` (Rapier's limits) in the faithful setting.
+    pub mujoco_limits: bool,
+    /// MuJoCo's `solreflimit` when `mujoco_limits`: time constant (s) and damping ratio.
+    pub limit_solref: [f32; 2],
+    /// MuJoCo's `solimplimit` when `mujoco_limits`: dmin, dmax and width (rad or m); the
+    /// sigmoid's midpoint 0.5 and power 2 are MuJoCo's defaults.
+    pub limit_solimp: [f32; 3],
 }
 
 impl Default for SimConfig {
@@ -43,6 +52,9 @@ impl Default for SimConfig {
             contact_damping_ratio: 2.0,
             contact_skin: 0.005,
             mass_matrix_per_step: false,
+            mujoco_limits: false,
+            limit_solref: [0.02, 1.0],
+            limit_solimp: [0.9, 0.95, 0.001],
         }
     }
 }
@@ -56,7 +68,28 @@ impl SimConfig {
         check::in_range("solver_iterations", self.solver_iterations, 1, 100)?;
         check::positive("contact_frequency", self.contact_frequency, 1e4)?;
         check::positive("contact_damping_ratio", self.contact_damping_ratio, 1e3)?;
-        check::in_range("contact_skin", self.contact_skin, 0.0, 0.1)
+        check::in_range("contact_skin", self.contact_skin, 0.0, 0.1)?;
+        let [timeconst, dampratio] = self.limit_solref;
+        check::positive("limit_solref[0]", timeconst, 1.0)?;
+        check::positive("limit_solref[1]", dampratio, 100.0)?;
+        let [dmin, dmax, width] = self.limit_solimp;
+        check::in_range("limit_solimp[0]", dmin, 1e-4, 0.9999)?;
+        check::in_range("limit_solimp[1]", dmax, dmin, 0.9999)?;
+        check::in_range("limit_solimp[2]", width, 0.0, 1.0)
+    }
+
+    /// The patched Rapier's limit law for this setting: `None` unless `mujoco_limits`.
+    pub fn limit_law(&self) -> Option<MujocoSoftLimits> {
+        let [timeconst, dampratio] = self.limit_solref;
+        let [dmin, dmax, width] = self.limit_solimp;
+        self.mujoco_limits.then_some(MujocoSoftLimits {
+            timeconst,
+            dampratio,
+            dmin,
+            dmax,
+            width,
+            ..MujocoSoftLimits::default()
+        })
     }
 
     /// Duration of one environment step (s).
@@ -126,6 +159,7 @@ impl World {
         p.dt = config.dt;
         p.num_solver_iterations = config.solver_iterations.max(1);
         p.multibody_mass_matrix_per_step = config.mass_matrix_per_step;
+        p.multibody_limits_mujoco = config.limit_law();
         p.contact_softness =
             SpringCoefficients::new(config.contact_frequency, config.contact_damping_ratio);
         // Against fixed bodies (floor, walls) too: MuJoCo has one softness for every contact.
