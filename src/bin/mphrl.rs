@@ -200,8 +200,13 @@ enum Command {
         #[arg(long)]
         actions: Option<PathBuf>,
     },
-    /// Lists the presets, one line each.
-    Presets,
+    /// Lists the presets, one line each; `--show PRESET` prints one preset's whole
+    /// configuration as TOML, which `mphrl train FILE` takes back unchanged.
+    Presets {
+        /// The preset to print.
+        #[arg(long)]
+        show: Option<String>,
+    },
     /// How runs are doing: task, steps, moving success, last return, speed, time to the
     /// task's budget, whether a process trains them now, the checkpoint's age.
     Status {
@@ -544,10 +549,17 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Presets => {
+        Command::Presets { show: None } => {
             for p in mphrl::experiment::presets::presets() {
                 say!("{:<32} {}", p.name, p.description);
             }
+            Ok(())
+        }
+        Command::Presets { show: Some(name) } => {
+            let config = mphrl::experiment::presets::preset(&name).with_context(|| {
+                format!("{name}: not a preset (`mphrl presets` lists them)")
+            })?;
+            print!("{}", config.to_toml());
             Ok(())
         }
         Command::Bench {

@@ -1,5 +1,7 @@
 //! Physics settings a user can name and check: `faithful` (the default [`SimConfig`],
-//! MuJoCo's ant timing), `fast`, `rapier-contacts`, or a TOML file holding the keys of
+//! MuJoCo's ant timing), `fast`, `rapier-contacts`, `mass-matrix-per-step` (the ant maze
+//! presets'), `mujoco-limits` (that with MuJoCo's soft joint limits), or a TOML file
+//! holding the keys of
 //! `[env.config.sim]` (the same keys a run's configuration takes), so a setting compared
 //! against MuJoCo with `mphrl replay --physics` can be pasted into a run as it is.
 
@@ -11,11 +13,12 @@ use super::SimConfig;
 pub type Named = (&'static str, fn() -> SimConfig);
 
 /// The named settings.
-pub const NAMED: [Named; 4] = [
+pub const NAMED: [Named; 5] = [
     ("faithful", SimConfig::faithful),
     ("fast", SimConfig::fast),
     ("rapier-contacts", SimConfig::rapier_contacts),
     ("mass-matrix-per-step", SimConfig::mass_matrix_per_step),
+    ("mujoco-limits", SimConfig::mujoco_limits),
 ];
 
 /// A physics setting that cannot be used.
@@ -81,6 +84,18 @@ impl SimConfig {
         Self {
             mass_matrix_per_step: true,
             ..Self::default()
+        }
+    }
+
+    /// The ant presets' setting ([`SimConfig::mass_matrix_per_step`]) with MuJoCo's soft
+    /// joint limits (solref 0.02 s / 1, solimp 0.9 / 0.95 / 0.001, as `ant.xml`), which also
+    /// start the ankles at 0 as MuJoCo does. In motion the closest to MuJoCo's ant of the
+    /// settings measured without fitting the contacts (README, Physics fidelity), but not
+    /// within every bound: the ant presets do not use it.
+    pub fn mujoco_limits() -> Self {
+        Self {
+            mujoco_limits: true,
+            ..Self::mass_matrix_per_step()
         }
     }
 
