@@ -354,6 +354,16 @@ pub fn env_benchmarks(window: Duration) -> Vec<BenchResult> {
                 "gym_antmaze_umaze",
             ],
         ),
+        ant_setting(
+            "mujoco-motion (the ant presets'), 1 core",
+            &SimConfig::mujoco_motion(),
+            window,
+            &[
+                "mujoco_raw_ant_euler",
+                "mujoco_raw_ant_rk4",
+                "gym_antmaze_umaze",
+            ],
+        ),
         BenchResult {
             name: "point maze, 1 core".into(),
             rate: random_steps(

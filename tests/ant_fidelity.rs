@@ -176,3 +176,27 @@ fn dropped_ant_does_not_bounce() {
     // Rapier's default contacts (30 Hz, damping ratio 10) do bounce: the reason for ours.
     assert!(rebound(&SimConfig::rapier_contacts(), 3.0) > 0.3);
 }
+
+#[test]
+fn the_presets_ant_moves_as_mujocos() {
+    use mphrl::env::ant_motion::Motion;
+    use mphrl::motion_reference::{checks, MotionReference};
+    // MuJoCo 4.0.1's ant.xml (RK4) measured by benches/reference/fidelity.py, 100 seeds.
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/bench/fidelity-mujoco-2026-12-19.json");
+    let mj = MotionReference::from_file(&file).unwrap();
+    let ours = Motion::measure(&SimConfig::mujoco_motion(), mj.seeds, 1000);
+    for c in checks(&ours, &mj) {
+        // The one bound no setting meets: MuJoCo's standing ant creeps down from 0.59 m to
+        // its rest height in 60 s (its soft friction lets the feet slide); ours stands.
+        if c.what.starts_with("rest height") {
+            assert_eq!(c.pass, Some(false), "the creep is reproduced now: {c:?}");
+            assert!((0.55..0.62).contains(&c.ours), "{c:?}");
+            continue;
+        }
+        assert_ne!(c.pass, Some(false), "{c:?}");
+    }
+    // The stiff-limited ant of the earlier presets lives 8x as long under random actions.
+    let before = Motion::measure(&SimConfig::mass_matrix_per_step(), mj.seeds, 1000);
+    assert!(before.median_steps() > 5.0 * mj.random.median_steps);
+}

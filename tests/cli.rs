@@ -421,6 +421,75 @@ fn presets_lists_every_preset_with_a_line() {
     }
 }
 
+#[test]
+fn presets_show_prints_a_configuration_that_train_takes_back_unchanged() {
+    use mphrl::experiment::{presets, TrainConfig};
+    for name in ["ant-10-maze-mphrl", "8-pick-place-ppo", "quickstart"] {
+        let text = stdout(&mphrl(&["presets", "--show", name]));
+        let file = scratch(&format!("{name}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        let back = TrainConfig::from_file(&file).unwrap();
+        assert_eq!(back.to_toml(), presets::preset(name).unwrap().to_toml());
+        assert_eq!(back.to_toml(), text, "{name}: not a fixed point");
+    }
+    let err = stderr(&mphrl(&["presets", "--show", "no-such-preset"]));
+    assert!(
+        err.contains("no-such-preset") && err.contains("not a preset"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bench_fidelity_checks_the_ant_in_motion_against_a_mujoco_file() {
+    // A file in fidelity.py's format with MuJoCo's figures (RK4, 100 seeds, 2026-12-19).
+    let file = scratch("fidelity.json");
+    std::fs::write(
+        &file,
+        r#"{"rk4": {"random": {"seeds": 100, "summary": {"median_steps": 53.0, "jump_ends": 93,
+        "mean_z_sd": 0.121, "mean_foot_contact_all": 0.082, "mean_airborne": 0.710,
+        "worst_excursion_overall_deg": 8.60, "worst_excursion_after_1s_overall_deg": 8.51}},
+        "rest": {"z_60s": 0.3825}, "ankles_down": {"peak_z": 0.774, "z_end": 0.566},
+        "hip_twist": {"yaw_end_deg": -22.75}, "drop": {"max_up_vz": 0.328}}}"#,
+    )
+    .unwrap();
+    let out = mphrl(&[
+        "bench",
+        "--fidelity",
+        "--seeds",
+        "3",
+        "--physics",
+        "mujoco-limits",
+        "--mujoco",
+        file.to_str().unwrap(),
+    ]);
+    let text = stdout(&out);
+    // The presets' setting, then the one asked for, each with its table of checks.
+    assert_eq!(
+        text.matches("| median env steps to the end").count(),
+        2,
+        "{text}"
+    );
+    assert!(text.contains("MuJoCo limits solref 0.02 1"), "{text}");
+    // MuJoCo's soft limits swing the ankles from 0 into their range and hop the torso.
+    let table = text.split("mujoco-limits").nth(1).unwrap();
+    let hop = table
+        .lines()
+        .find(|l| l.starts_with("| ankles-down hop, peak"))
+        .unwrap();
+    assert!(hop.ends_with("| pass |"), "{hop}");
+    std::fs::write(&file, "{\"rk4\": {}}").unwrap();
+    let err = stderr(&mphrl(&[
+        "bench",
+        "--fidelity",
+        "--mujoco",
+        file.to_str().unwrap(),
+    ]));
+    assert!(
+        err.contains("fidelity.json") && err.contains("fidelity.py"),
+        "{err}"
+    );
+}
+
 /// The executable as the sweep names it (`std::env::current_exe`).
 fn exe() -> String {
     std::fs::canonicalize(env!("CARGO_BIN_EXE_mphrl"))

@@ -109,5 +109,8 @@ fn the_ants_ankles_swing_from_zero_into_their_range_as_mujocos() {
     assert!((at_1s - 0.566).abs() < 0.03, "{at_1s} m at 1 s");
     // With Rapier's stiff limits the ankles start inside them, at 30°, and stay there.
     let stiff = ankle_swing(&SimConfig::mass_matrix_per_step());
-    assert!(stiff.peak.iter().all(|a| (a.to_degrees() - 30.0).abs() < 0.5));
+    assert!(stiff
+        .peak
+        .iter()
+        .all(|a| (a.to_degrees() - 30.0).abs() < 0.5));
 }

@@ -556,9 +556,8 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Presets { show: Some(name) } => {
-            let config = mphrl::experiment::presets::preset(&name).with_context(|| {
-                format!("{name}: not a preset (`mphrl presets` lists them)")
-            })?;
+            let config = mphrl::experiment::presets::preset(&name)
+                .with_context(|| format!("{name}: not a preset (`mphrl presets` lists them)"))?;
             print!("{}", config.to_toml());
             Ok(())
         }

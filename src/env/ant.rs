@@ -12,9 +12,6 @@ use crate::maze::WallBox;
 use crate::robot::{self, InsertOptions, RobotHandles};
 use crate::sim::{robot_groups, ContactForces, SimConfig, World, WorldSnapshot};
 
-/// Friction of the floor and walls against the ant (MuJoCo: 1, combined by max).
-pub const FRICTION: f32 = 1.0;
-
 /// The ant's generalized state in MuJoCo's conventions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AntState {
@@ -51,9 +48,9 @@ impl AntBody {
     /// limits, which would snap them, at their nearest limit.
     pub fn new(sim: &SimConfig, walls: &[WallBox], start_xy: [f32; 2]) -> Self {
         let mut world = World::new(sim);
-        world.add_floor(FRICTION);
+        world.add_floor(sim.ground_friction);
         if !walls.is_empty() {
-            world.add_walls(walls, FRICTION);
+            world.add_walls(walls, sim.ground_friction);
         }
         let model = robot::ant::model().expect("the compiled-in ant files are valid");
         let options = InsertOptions {

@@ -136,12 +136,13 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
     }
 }
 
-/// The ant maze presets' environment: the mass matrix once per physics step, which passes
-/// every ant fidelity test and steps about 1.5× as fast as the faithful setting (README,
-/// Physics fidelity). The L-Maze and D-Maze results in README were run faithful.
+/// The ant maze presets' environment: the `mujoco-motion` physics setting (the mass matrix
+/// once per physics step, MuJoCo's soft joint limits, ground friction 2), the ant that
+/// moves as MuJoCo's (README, Physics fidelity). The ant results in README before
+/// 2026-12-19 were run on the stiffer-limited ant and say which setting they used.
 pub fn ant_maze_config() -> AntMazeConfig {
     AntMazeConfig {
-        sim: SimConfig::mass_matrix_per_step(),
+        sim: SimConfig::mujoco_motion(),
         ..AntMazeConfig::default()
     }
 }
@@ -536,11 +537,11 @@ mod tests {
             preset("ant-10-maze-mphrl").unwrap().agent.gating.lr_source,
             1e-3
         );
-        // Every ant maze preset on the per-step mass matrix; the arm keeps Rapier's.
+        // Every ant maze preset on the mujoco-motion setting; the arm keeps its own.
         for p in presets().iter().filter(|p| p.name.starts_with("ant-")) {
             match p.config().env {
                 EnvConfig::AntMaze { config, .. } => {
-                    assert_eq!(config.sim, SimConfig::mass_matrix_per_step(), "{}", p.name)
+                    assert_eq!(config.sim, SimConfig::mujoco_motion(), "{}", p.name)
                 }
                 _ => panic!("{} is not an ant maze", p.name),
             }

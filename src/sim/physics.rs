@@ -1,6 +1,7 @@
 //! Physics settings a user can name and check: `faithful` (the default [`SimConfig`],
 //! MuJoCo's ant timing), `fast`, `rapier-contacts`, `mass-matrix-per-step` (the ant maze
-//! presets'), `mujoco-limits` (that with MuJoCo's soft joint limits), or a TOML file
+//! presets'), `mujoco-limits` (that with MuJoCo's soft joint limits), `mujoco-motion`
+//! (that with the ground friction that matches MuJoCo's ant in motion), or a TOML file
 //! holding the keys of
 //! `[env.config.sim]` (the same keys a run's configuration takes), so a setting compared
 //! against MuJoCo with `mphrl replay --physics` can be pasted into a run as it is.
@@ -13,12 +14,13 @@ use super::SimConfig;
 pub type Named = (&'static str, fn() -> SimConfig);
 
 /// The named settings.
-pub const NAMED: [Named; 5] = [
+pub const NAMED: [Named; 6] = [
     ("faithful", SimConfig::faithful),
     ("fast", SimConfig::fast),
     ("rapier-contacts", SimConfig::rapier_contacts),
     ("mass-matrix-per-step", SimConfig::mass_matrix_per_step),
     ("mujoco-limits", SimConfig::mujoco_limits),
+    ("mujoco-motion", SimConfig::mujoco_motion),
 ];
 
 /// A physics setting that cannot be used.
@@ -89,13 +91,24 @@ impl SimConfig {
 
     /// The ant presets' setting ([`SimConfig::mass_matrix_per_step`]) with MuJoCo's soft
     /// joint limits (solref 0.02 s / 1, solimp 0.9 / 0.95 / 0.001, as `ant.xml`), which also
-    /// start the ankles at 0 as MuJoCo does. In motion the closest to MuJoCo's ant of the
-    /// settings measured without fitting the contacts (README, Physics fidelity), but not
-    /// within every bound: the ant presets do not use it.
+    /// start the ankles at 0 as MuJoCo does: the ankles' swing and hop at the start are
+    /// MuJoCo's, but under random actions the ant still lives about 7× as long.
     pub fn mujoco_limits() -> Self {
         Self {
             mujoco_limits: true,
             ..Self::mass_matrix_per_step()
+        }
+    }
+
+    /// [`SimConfig::mujoco_limits`] with the floor's and walls' friction at 2 (`ant.xml`
+    /// says 1): MuJoCo's ant in motion, within every bound of `mphrl bench --fidelity`
+    /// but the rest height after 60 s (MuJoCo's feet creep, ours hold). The 2 is a fit of
+    /// one number to the random-action statistics, reported as such (README, Physics
+    /// fidelity). What every ant maze preset uses.
+    pub fn mujoco_motion() -> Self {
+        Self {
+            ground_friction: 2.0,
+            ..Self::mujoco_limits()
         }
     }
 
@@ -136,13 +149,14 @@ impl SimConfig {
     /// One line: step, substeps, solver iterations, contacts and the mass-matrix rule.
     pub fn describe(&self) -> String {
         format!(
-            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m{}{}",
+            "dt {} s x {}, {} solver iterations, contacts {} Hz / damping ratio {} / skin {} m, ground friction {}{}{}",
             self.dt,
             self.substeps,
             self.solver_iterations,
             self.contact_frequency,
             self.contact_damping_ratio,
             self.contact_skin,
+            self.ground_friction,
             if self.mass_matrix_per_step {
                 ", mass matrix per step"
             } else {

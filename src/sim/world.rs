@@ -40,6 +40,10 @@ pub struct SimConfig {
     /// MuJoCo's `solimplimit` when `mujoco_limits`: dmin, dmax and width (rad or m); the
     /// sigmoid's midpoint 0.5 and power 2 are MuJoCo's defaults.
     pub limit_solimp: [f32; 3],
+    /// Friction coefficient of the floor and the maze walls in the ant's world, combined
+    /// with the ant's own (1) by maximum, MuJoCo's rule: `ant.xml` says 1 (the faithful
+    /// value); 2 reproduces MuJoCo's ant in motion (README, Physics fidelity: a fit).
+    pub ground_friction: f32,
 }
 
 impl Default for SimConfig {
@@ -55,6 +59,7 @@ impl Default for SimConfig {
             mujoco_limits: false,
             limit_solref: [0.02, 1.0],
             limit_solimp: [0.9, 0.95, 0.001],
+            ground_friction: 1.0,
         }
     }
 }
@@ -75,7 +80,8 @@ impl SimConfig {
         let [dmin, dmax, width] = self.limit_solimp;
         check::in_range("limit_solimp[0]", dmin, 1e-4, 0.9999)?;
         check::in_range("limit_solimp[1]", dmax, dmin, 0.9999)?;
-        check::in_range("limit_solimp[2]", width, 0.0, 1.0)
+        check::in_range("limit_solimp[2]", width, 0.0, 1.0)?;
+        check::positive("ground_friction", self.ground_friction, 10.0)
     }
 
     /// The patched Rapier's limit law for this setting: `None` unless `mujoco_limits`.
