@@ -950,13 +950,13 @@ fn bench_measures_every_figure_in_a_short_window() {
         physics.to_str().unwrap(),
     ]);
     let text = stdout(&out);
-    // Each ant setting's speed is followed by its fidelity figures: the named four and
-    // the file's.
+    // Each ant setting's speed is followed by its fidelity figures: the five built in
+    // (faithful, Rapier's contacts, fast, mass matrix per step, mujoco-motion) and the file's.
     let lines: Vec<&str> = text.lines().collect();
     let fidelity: Vec<usize> = (1..lines.len())
         .filter(|&i| lines[i].trim_start().starts_with("rest height"))
         .collect();
-    assert_eq!(fidelity.len(), 5, "{text}");
+    assert_eq!(fidelity.len(), 6, "{text}");
     for i in fidelity {
         assert!(lines[i - 1].starts_with("ant maze, "), "{text}");
         assert!(lines[i].contains("worst limit excursion") && lines[i].contains("trot"));

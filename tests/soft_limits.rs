@@ -48,7 +48,7 @@ fn pushed_wheel(sim: &SimConfig, torque: f32) -> (f32, f32) {
         let mut displacement = vec![0.0; mb.ndofs()];
         displacement[mb.ndofs() - 1] = 0.9;
         mb.apply_displacements(&displacement);
-        mb.forward_kinematics(&mut p.bodies, true);
+        mb.forward_kinematics(&p.bodies, true);
         mb.update_rigid_bodies(&mut p.bodies, true);
     }
     for _ in 0..(2.0 / sim.dt) as usize {
