@@ -403,3 +403,30 @@ impl std::fmt::Display for Motion {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_action_stream_is_fidelity_pys() {
+        // benches/reference/fidelity.py's `first_u64_seed0` and `first_actions_seed0`.
+        let mut s = SplitMix64::new(0);
+        assert_eq!(s.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(s.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+        let first = SplitMix64::new(0).action();
+        let python = [
+            0.766_621_616_427_285_2,
+            -0.136_944_005_902_980_06,
+            -0.947_132_456_814_804_5,
+            0.941_763_956_307_657,
+            -0.787_306_616_865_575_1,
+            -0.345_348_471_563_748_5,
+            -0.652_264_268_080_634_3,
+            0.543_093_112_663_134,
+        ];
+        for (a, p) in first.iter().zip(python) {
+            assert_eq!(*a, p as f32);
+        }
+    }
+}
