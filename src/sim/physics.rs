@@ -198,6 +198,14 @@ mod tests {
         let e = SimConfig::from_toml_str("dt = -1.0\n", "s.toml").unwrap_err();
         let m = e.to_string();
         assert!(m.starts_with("s.toml: ") && m.contains("dt"), "{m}");
+        let e = SimConfig::from_toml_str("limit_solimp = [0.9, 0.5, 0.001]\n", "s.toml");
+        let m = e.unwrap_err().to_string();
+        assert!(m.contains("limit_solimp[1]"), "{m}");
+        let e = SimConfig::from_toml_str("ground_friction = 0\n", "s.toml").unwrap_err();
+        assert!(e.to_string().contains("ground_friction"), "{e}");
+        let keys = "mass_matrix_per_step = true\nmujoco_limits = true\nground_friction = 2\n";
+        let sim = SimConfig::from_toml_str(keys, "s.toml").unwrap();
+        assert_eq!(sim, SimConfig::mujoco_motion());
         let e = SimConfig::setting("no/such/file.toml").unwrap_err();
         assert!(e.to_string().contains("no/such/file.toml"), "{e}");
     }
