@@ -17,7 +17,8 @@ pub fn healthy(s: &AntState) -> bool {
     (0.2..=1.0).contains(&s.position.z) && (s.rotation * Vector::Z).z > 0.0
 }
 
-fn flat(sim: &SimConfig) -> AntBody {
+/// The ant on a flat floor, no walls, at the origin.
+pub(crate) fn flat(sim: &SimConfig) -> AntBody {
     AntBody::new(sim, &[], [0.0, 0.0])
 }
 

@@ -11,7 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ant::{AntBody, AntState};
+use super::ant::AntState;
+use super::ant_fidelity::flat;
 use crate::sim::SimConfig;
 
 /// SplitMix64 (Steele, Lea and Flood 2014): the action stream both engines implement bit
@@ -63,10 +64,6 @@ pub fn yaw_deg(s: &AntState) -> f32 {
 const FEET: [usize; 4] = [2, 4, 6, 8];
 /// A body touches the floor when its contact force's vertical part exceeds this (N).
 const TOUCH: f32 = 1e-3;
-
-fn flat(sim: &SimConfig) -> AntBody {
-    AntBody::new(sim, &[], [0.0, 0.0])
-}
 
 /// One episode of random actions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
