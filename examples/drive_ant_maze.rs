@@ -1,4 +1,4 @@
-//! Drives an `AntMaze` built from `mazes/l-maze.toml` with the open-loop trot (no
+//! Drives an `AntMaze` built from the shipped L-Maze with the open-loop trot (no
 //! learning), printing the reward terms, the region labels and the path distance, and
 //! reaches into the environment's Rapier world to count the ant's contacts.
 //!
@@ -8,7 +8,7 @@ use mphrl::env::{AntMaze, AntMazeConfig, Env, LabelScheme, Trot};
 use mphrl::maze::{Direction, Maze};
 
 fn main() -> Result<(), mphrl::maze::MazeError> {
-    let maze = Maze::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/mazes/l-maze.toml"))?;
+    let maze = Maze::shipped("l-maze")?;
     let mut env = AntMaze::new(maze, AntMazeConfig::default());
     let mut obs = vec![0.0; env.observation_dim()];
     env.reset(0, &mut obs);

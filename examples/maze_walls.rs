@@ -1,4 +1,4 @@
-//! Builds the walls of `mazes/l-maze.toml` into this program's own Rapier `PhysicsWorld`
+//! Builds the walls of the shipped L-Maze into this program's own Rapier `PhysicsWorld`
 //! and casts mphrl's lidar there: the 4 world-axis rays of the paper at the maze's
 //! waypoints, and an 8-ray scan that turns with a heading.
 //!
@@ -9,7 +9,7 @@ use mphrl::sim::{insert_walls, Lidar, LidarConfig, RayFrame};
 use rapier3d::prelude::*;
 
 fn main() -> Result<(), mphrl::maze::MazeError> {
-    let maze = Maze::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/mazes/l-maze.toml"))?;
+    let maze = Maze::shipped("l-maze")?;
     println!(
         "{}: {} corridors, {} walls, {:.1} m from start to goal along the corridors",
         maze.name(),

@@ -89,8 +89,7 @@ fn main() {
         })
     };
     let (ant_steps, pick_place_steps) = (arg(1, 1_000_000), arg(2, 200_000));
-    let maze = concat!(env!("CARGO_MANIFEST_DIR"), "/mazes/l-maze.toml");
-    let maze = Maze::from_file(maze).unwrap_or_else(|e| {
+    let maze = Maze::shipped("l-maze").unwrap_or_else(|e| {
         eprintln!("soak: {e}");
         std::process::exit(2)
     });

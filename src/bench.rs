@@ -238,11 +238,7 @@ pub fn measure_pair(
 
 /// The maze the environment benchmarks run in (10-Maze task 1: 22 walls).
 pub fn bench_maze() -> Maze {
-    Maze::from_toml_str(
-        include_str!("../mazes/10-maze/01.toml"),
-        "mazes/10-maze/01.toml",
-    )
-    .expect("the shipped maze is valid")
+    Maze::shipped("10-maze/01").expect("the shipped maze is valid")
 }
 
 /// Steps `env` with uniform random actions in [−1, 1], resetting when episodes end.

@@ -6,11 +6,14 @@
 //!
 //! Data flows one way: robot and maze files → [`sim`] world → [`env`](mod@env) → [`env::VecEnv`].
 //!
-//! ```no_run
+//! The paper's mazes are compiled in ([`maze::shipped`]): `Maze::shipped("10-maze/01")`
+//! needs no file, whatever the working directory; `Maze::from_file` reads your own.
+//!
+//! ```
 //! use mphrl::env::{AntMaze, AntMazeConfig, Env};
 //! use mphrl::maze::Maze;
 //!
-//! let maze = Maze::from_file("mazes/l-maze.toml").expect("a valid maze file");
+//! let maze = Maze::shipped("l-maze").expect("a shipped maze");
 //! let mut env = AntMaze::new(maze, AntMazeConfig::default());
 //! let mut obs = vec![0.0; env.observation_dim()];
 //! env.reset(0, &mut obs);

@@ -2,7 +2,7 @@
 
 use crate::common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn mphrl(args: &[&str]) -> std::process::Output {
@@ -11,6 +11,23 @@ fn mphrl(args: &[&str]) -> std::process::Output {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("the mphrl binary runs")
+}
+
+/// Runs the binary in `dir` (an empty directory: none of the repository's files there).
+fn mphrl_in(dir: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mphrl"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the mphrl binary runs")
+}
+
+/// A new empty directory `name` under the scratch directory.
+fn empty_dir(name: &str) -> PathBuf {
+    let dir = scratch(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -402,6 +419,90 @@ fn train_writes_a_run_directory_and_resumes_it() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_world_trains_and_renders_from_an_empty_directory() {
+    let dir = empty_dir("anywhere");
+    // The quickstart (`mphrl train` with no preset), where README's install line leaves a user.
+    let out = mphrl_in(&dir, &["train", "--max-steps", "4096", "--quiet"]);
+    stdout(&out);
+    let config = std::fs::read_to_string(dir.join("runs/quickstart/seed-0/config.toml")).unwrap();
+    // The run records the shipped mazes by name, so it resumes the same anywhere.
+    assert!(config.contains("\"10-maze/01\""), "{config}");
+    // An ant and an arm preset, each made one small iteration long.
+    for preset in ["ant-10-maze-mphrl", "8-pick-place-ppo"] {
+        let text = stdout(&mphrl_in(&dir, &["presets", "--show", preset]));
+        let small = text
+            .replace("actors = 16\n", "actors = 2\n")
+            .replace("steps_per_actor = 2048\n", "steps_per_actor = 64\n")
+            .replace("minibatch_per_actor = 256\n", "minibatch_per_actor = 32\n");
+        assert_ne!(small, text, "{preset}: the PPO schedule's keys moved");
+        let file = dir.join(format!("{preset}.toml"));
+        std::fs::write(&file, small).unwrap();
+        let out_dir = format!("runs/{preset}");
+        let out = mphrl_in(
+            &dir,
+            &[
+                "train",
+                file.to_str().unwrap(),
+                "--out",
+                &out_dir,
+                "--max-steps",
+                "1",
+                "--quiet",
+            ],
+        );
+        stdout(&out);
+        let rows = std::fs::read_to_string(dir.join(&out_dir).join("metrics.csv")).unwrap();
+        assert_eq!(rows.lines().count(), 2, "{preset}: {rows}");
+    }
+    // A picture of the ant's episode in a shipped maze, given by name.
+    let out = mphrl_in(
+        &dir,
+        &[
+            "render",
+            "runs/ant-10-maze-mphrl",
+            "--maze",
+            "10-maze/02",
+            "--out",
+            "ant.png",
+        ],
+    );
+    stdout(&out);
+    assert!(std::fs::metadata(dir.join("ant.png")).unwrap().len() > 1000);
+    // The mazes by name, and a user's own file, which a name never shadows.
+    let out = mphrl_in(
+        &dir,
+        &[
+            "maze",
+            "validate",
+            "l-maze",
+            "10-maze-v2/10",
+            "corridors/s-3",
+        ],
+    );
+    assert!(stdout(&out).contains("l-maze: ok (L-Maze, 2 corridors"));
+    std::fs::write(
+        dir.join("mine.toml"),
+        "name = \"mine\"\nwaypoints = [[0, 0], [9, 0]]\n",
+    )
+    .unwrap();
+    let out = mphrl_in(&dir, &["maze", "validate", "mine.toml"]);
+    assert!(stdout(&out).contains("mine.toml: ok (mine, 1 corridors"));
+    let out = mphrl_in(&dir, &["maze", "validate", "mazes/l-maze.toml"]);
+    let err = stderr(&out);
+    assert!(
+        err.contains("mazes/l-maze.toml: cannot read the maze file"),
+        "{err}"
+    );
+    let out = mphrl_in(&dir, &["maze", "show", "l-maz", "--out", "x.png"]);
+    let err = stderr(&out);
+    assert!(
+        err.contains("l-maz: no such maze: expected a maze file"),
+        "{err}"
+    );
+    assert!(!dir.join("x.png").exists());
 }
 
 #[test]
@@ -875,15 +976,20 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
 fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
     let out_file = scratch("primitives.json");
     let _ = std::fs::remove_file(&out_file);
-    let out = mphrl(&[
-        "learn-primitives",
-        "--world",
-        "point",
-        "--steps",
-        "4096",
-        "--out",
-        out_file.to_str().unwrap(),
-    ]);
+    // From an empty directory: the corridor environments are shipped in the binary.
+    let anywhere = empty_dir("learn-primitives");
+    let out = mphrl_in(
+        &anywhere,
+        &[
+            "learn-primitives",
+            "--world",
+            "point",
+            "--steps",
+            "4096",
+            "--out",
+            out_file.to_str().unwrap(),
+        ],
+    );
     let text = stdout(&out);
     for dir in ["E", "N", "W", "S"] {
         assert!(
@@ -902,15 +1008,18 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
         mphrl::mphrl::Learned::load(&out_file, env.observation_dim(), env.action_dim()).unwrap();
     assert_eq!(learned.nets.len(), 4);
     // Scored again from the file, also on a maze task's states.
-    let out = mphrl(&[
-        "learn-primitives",
-        "--eval",
-        out_file.to_str().unwrap(),
-        "--eval-steps",
-        "500",
-        "--eval-mazes",
-        "mazes/l-maze.toml",
-    ]);
+    let out = mphrl_in(
+        &anywhere,
+        &[
+            "learn-primitives",
+            "--eval",
+            out_file.to_str().unwrap(),
+            "--eval-steps",
+            "500",
+            "--eval-mazes",
+            "l-maze",
+        ],
+    );
     let text = stdout(&out);
     assert!(
         text.contains("held-out score (500 random-action steps per direction)")
@@ -942,13 +1051,17 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
 fn bench_measures_every_figure_in_a_short_window() {
     let physics = scratch("bench-physics.toml");
     std::fs::write(&physics, "dt = 0.0125\nsubsteps = 4\n").unwrap();
-    let out = mphrl(&[
-        "bench",
-        "--seconds",
-        "0.02",
-        "--physics",
-        physics.to_str().unwrap(),
-    ]);
+    // From an empty directory: the benchmark's maze is shipped in the binary.
+    let out = mphrl_in(
+        &empty_dir("bench"),
+        &[
+            "bench",
+            "--seconds",
+            "0.02",
+            "--physics",
+            physics.to_str().unwrap(),
+        ],
+    );
     let text = stdout(&out);
     // Each ant setting's speed is followed by its fidelity figures: the five built in
     // (faithful, Rapier's contacts, fast, mass matrix per step, mujoco-motion) and the file's.

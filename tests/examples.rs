@@ -1,10 +1,11 @@
 //! Runs the example programs (`cargo test` builds them next to the test binaries) and
-//! checks what they print.
+//! checks what they print. They are outside crates of mphrl, as an embedding program is, and
+//! run from an empty directory: the shipped mazes they load by name travel in the library.
 
 use std::path::PathBuf;
 use std::process::Command;
 
-/// Runs `examples/<name>.rs`'s binary from the crate root; returns its standard output.
+/// Runs `examples/<name>.rs`'s binary from an empty directory; returns its standard output.
 fn run_example(name: &str) -> String {
     // Test binaries live in target/<profile>/deps, examples in target/<profile>/examples.
     let exe = std::env::current_exe().expect("the test binary's path");
@@ -20,8 +21,11 @@ fn run_example(name: &str) -> String {
         "{} is missing: `cargo test` builds the examples (or run `cargo build --release --examples`)",
         bin.display()
     );
+    let empty = std::env::temp_dir().join(format!("mphrl-example-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&empty);
+    std::fs::create_dir_all(&empty).unwrap();
     let out = Command::new(&bin)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(&empty)
         .output()
         .expect("the example runs");
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();

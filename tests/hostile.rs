@@ -307,11 +307,8 @@ fn maze_files_survive_hostile_edits() {
 fn run_configurations_survive_hostile_edits() {
     let dir = scratch("config");
     for preset in ["ant-10-maze-mphrl", "8-pick-place-mphrl"] {
-        let mut config = mphrl::experiment::presets::preset(preset).unwrap();
-        // Task files by absolute path, so that edits elsewhere leave them readable.
-        if let mphrl::experiment::EnvConfig::AntMaze { tasks, .. } = &mut config.env {
-            tasks.iter_mut().for_each(|t| *t = root().join(&*t));
-        }
+        // The presets' mazes are shipped (compiled in), so the edited copy loads them anywhere.
+        let config = mphrl::experiment::presets::preset(preset).unwrap();
         let valid = config.to_toml().into_bytes();
         survives("run.toml", &valid, Format::TEXT, &dir, |p| {
             let config = mphrl::experiment::TrainConfig::from_file(p).map_err(|e| e.to_string())?;
@@ -328,9 +325,6 @@ fn run_configurations_survive_hostile_edits() {
 /// and its agent's policy.
 fn tiny_run(dir: &Path) -> (Vec<u8>, Vec<u8>, mphrl::mphrl::MixturePolicy) {
     let mut config = mphrl::experiment::presets::preset("point-l-maze-mphrl").unwrap();
-    if let mphrl::experiment::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
-        tasks.iter_mut().for_each(|t| *t = root().join(&*t));
-    }
     config.agent.ppo.actors = 2;
     config.agent.ppo.steps_per_actor = 32;
     config.agent.ppo.minibatch_per_actor = 16;

@@ -198,15 +198,14 @@ impl Observer for Recorder {
     }
 }
 
-fn maze(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("mazes")
-        .join(name)
+/// The maze file `mazes/NAME` by its absolute path (a maze reference to a user's file).
+fn maze(name: &str) -> String {
+    format!("{}/mazes/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
 fn point_config(
     name: &str,
-    tasks: Vec<PathBuf>,
+    tasks: Vec<String>,
     method: Method,
     labels: LabelScheme,
     budget: u64,
@@ -672,6 +671,10 @@ fn out_of_range_values_and_misfit_label_schemes_are_errors_naming_file_key_and_r
         (ant, Box::new(move |c| set_ant(c, &|a| a.healthy_z = [0.5, 0.2])), "env.config.healthy_z[1]", "above healthy_z[0]"),
         (ant, Box::new(move |c| set_ant(c, &|a| a.contact_weight = -1.0)), "env.config.contact_weight", "[0, 1000000]"),
         (ant, Box::new(move |c| set_ant(c, &|a| a.lidar.rays = 0)), "env.config.lidar.rays", "[1, 360]"),
+        (ant, Box::new(|c| {
+            let EnvConfig::AntMaze { tasks, .. } = &mut c.env else { panic!() };
+            tasks[0] = "10-maze/11".into();
+        }), "env.tasks", "a shipped maze (l-maze, d-maze, 10-maze/01 .. 10-maze/10"),
         (point, Box::new(|c| {
             let EnvConfig::PointMaze { config, .. } = &mut c.env else { panic!() };
             config.mass = f32::INFINITY;
@@ -1166,7 +1169,7 @@ fn gating_transfer_keeps_the_controller_of_the_previous_task() {
     // With a zero gating learning rate on later tasks the controller at the end of the
     // run is the one task 2 started with: task 1's own (transfer) or a fresh one.
     let d = maze("d-maze.toml");
-    let config = |tasks: Vec<PathBuf>, transfer: bool| {
+    let config = |tasks: Vec<String>, transfer: bool| {
         let mut c = point_config(
             "transfer",
             tasks,

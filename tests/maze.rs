@@ -83,6 +83,62 @@ fn every_shipped_file_validates_and_round_trips() {
     }
 }
 
+#[test]
+fn the_shipped_mazes_are_the_files_compiled_in_and_load_by_name() {
+    use mphrl::maze::shipped::{self, SHIPPED};
+    // One compiled-in maze per file under mazes/, with the file's text: a file added
+    // there without a line in SHIPPED fails here.
+    let mut names: Vec<String> = shipped_files()
+        .iter()
+        .map(|f| {
+            let relative = f.strip_prefix(mazes_dir()).unwrap().with_extension("");
+            relative.to_str().unwrap().replace('\\', "/")
+        })
+        .collect();
+    let mut listed: Vec<String> = SHIPPED.iter().map(|m| m.name.to_string()).collect();
+    names.sort();
+    listed.sort();
+    assert_eq!(listed, names);
+    for m in SHIPPED {
+        let file = mazes_dir().join(format!("{}.toml", m.name));
+        assert_eq!(
+            m.toml,
+            std::fs::read_to_string(&file).unwrap(),
+            "{}",
+            m.name
+        );
+        assert_eq!(
+            Maze::shipped(m.name).unwrap(),
+            Maze::from_file(&file).unwrap()
+        );
+        // A reference is a name or a .toml path, and both give the same maze.
+        assert_eq!(
+            Maze::load(m.name).unwrap(),
+            Maze::load(file.to_str().unwrap()).unwrap()
+        );
+    }
+    assert_eq!(
+        Maze::shipped("10-maze/03").unwrap().name(),
+        load("10-maze/03.toml").name()
+    );
+    let tasks = shipped::taskset("10-maze");
+    assert_eq!(tasks.len(), 10);
+    assert_eq!((tasks[0], tasks[9]), ("10-maze/01", "10-maze/10"));
+    assert_eq!(shipped::taskset("corridors").len(), 12);
+    assert!(shipped::taskset("10-maz").is_empty());
+    // Errors name what was given: an unknown name lists the shipped ones, a missing
+    // file says it cannot be read.
+    for unknown in ["10-maze/11", "mazes/l-maze", "L-Maze"] {
+        let e = Maze::load(unknown).unwrap_err();
+        assert!(matches!(e, MazeError::Unknown { .. }), "{e}");
+        assert_eq!(e.file(), unknown);
+        assert!(e.to_string().contains("10-maze/01 .. 10-maze/10"), "{e}");
+    }
+    let e = Maze::load("no/such/maze.toml").unwrap_err();
+    assert!(matches!(e, MazeError::Io { .. }), "{e}");
+    assert!(e.to_string().starts_with("no/such/maze.toml: "), "{e}");
+}
+
 fn dist(a: [f32; 2], b: [f32; 2]) -> f32 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }

@@ -56,7 +56,8 @@ enum Command {
     /// Replays an action file on the ant (`--maze`) or on a pick-and-place task
     /// (`--pick-place`) and writes the states it went through.
     Replay {
-        /// Maze file, or `none` for a flat floor.
+        /// Maze: a shipped maze's name (`l-maze`, `10-maze/01`, ...) or a `.toml` file; `none`
+        /// for a flat floor.
         #[arg(
             long,
             required_unless_present = "pick_place",
@@ -134,8 +135,9 @@ enum Command {
         /// each maze's start, `--eval-steps` per maze), labelled by the maze's corridors:
         /// the states of a lifelong run's tasks, whose goal direction does not point along
         /// the corridor as it does in a corridor environment.
+        /// Each a shipped maze's name (`10-maze/01`) or a `.toml` file.
         #[arg(long, num_args = 1..)]
-        eval_mazes: Vec<PathBuf>,
+        eval_mazes: Vec<String>,
         /// Prediction loss: `weighted` (each dimension by the next states' variance, the
         /// paper) or `unweighted` (raw squared error, the authors' code).
         #[arg(long, default_value = "weighted")]
@@ -231,9 +233,10 @@ enum Command {
     Render {
         /// A run's checkpoint.bin, or its run directory.
         checkpoint: PathBuf,
-        /// Maze runs: the maze to run the episode in.
+        /// Maze runs: the maze to run the episode in, a shipped maze's name (`10-maze/10`) or
+        /// a `.toml` file.
         #[arg(long, required_unless_present = "task")]
-        maze: Option<PathBuf>,
+        maze: Option<String>,
         /// Pick-and-place runs: the task (0-7 or task-N); the output is a side-view GIF.
         #[arg(long, conflicts_with = "maze")]
         task: Option<String>,
@@ -276,10 +279,10 @@ enum Command {
 
 #[derive(Subcommand)]
 enum MazeCommand {
-    /// Checks maze files; exits non-zero on the first invalid one.
+    /// Checks mazes; exits non-zero on the first invalid one.
     Validate {
-        /// Maze files (TOML).
-        files: Vec<PathBuf>,
+        /// Maze files (`.toml`) or shipped mazes' names (`l-maze`, `10-maze/01`, ...).
+        files: Vec<String>,
     },
     /// Writes a random valid maze.
     Generate {
@@ -302,7 +305,8 @@ enum MazeCommand {
     },
     /// Draws a maze (walls, corridors coloured by label, start, goal) to PNG or SVG.
     Show {
-        file: PathBuf,
+        /// A maze file (`.toml`) or a shipped maze's name (`d-maze`, `10-maze/01`, ...).
+        file: String,
         #[arg(long)]
         out: PathBuf,
     },
@@ -338,10 +342,10 @@ fn run(cli: Cli) -> Result<()> {
                     bail!("no maze file given");
                 }
                 for f in &files {
-                    let m = Maze::from_file(f)?;
+                    let m = Maze::load(f)?;
                     say!(
                         "{}: ok ({}, {} corridors, path length {:.2} m)",
-                        f.display(),
+                        f,
                         m.name(),
                         m.waypoints().len() - 1,
                         m.path_distance(m.start())
@@ -371,7 +375,7 @@ fn run(cli: Cli) -> Result<()> {
                 Ok(())
             }
             MazeCommand::Show { file, out } => {
-                let m = Maze::from_file(&file)?;
+                let m = Maze::load(&file)?;
                 mphrl::render::maze::draw_maze(&m, &out)?;
                 say!("wrote {}", out.display());
                 Ok(())
@@ -419,7 +423,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             let maze = match maze.as_deref() {
                 Some("none") | None => None,
-                Some(path) => Some(Maze::from_file(path)?),
+                Some(reference) => Some(Maze::load(reference)?),
             };
             let actions: Vec<[f32; 8]> =
                 mphrl::replay::read_actions(&actions, 8, "Gymnasium's Ant order")?
@@ -632,7 +636,7 @@ fn learn_primitives(
     eval: Option<&Path>,
     mut config: LearnPrimitivesConfig,
     eval_steps: usize,
-    eval_mazes: &[PathBuf],
+    eval_mazes: &[String],
     seed: u64,
 ) -> Result<()> {
     use mphrl::env::{AntMaze, AntMazeConfig, Env, PointMaze, PointMazeConfig};
@@ -664,7 +668,7 @@ fn learn_primitives(
         .map_err(|e| anyhow::anyhow!("learn-primitives: {e}"))?;
     let learned = match (eval, out) {
         (Some(file), _) => {
-            let probe = build(Maze::from_file("mazes/corridors/e-1.toml")?);
+            let probe = build(Maze::shipped("corridors/e-1")?);
             Learned::load(file, probe.observation_dim(), probe.action_dim())?
         }
         (None, Some(out)) => {
@@ -737,7 +741,7 @@ fn learn_primitives(
 /// `mphrl render`.
 fn render(
     checkpoint: &Path,
-    maze: Option<&Path>,
+    maze: Option<&str>,
     task: Option<&str>,
     out: &Path,
     seed: u64,
@@ -784,7 +788,7 @@ fn render(
         let Some(maze) = maze else {
             bail!("{}: a maze run: give --maze", checkpoint.display());
         };
-        let maze = Maze::from_file(maze)?;
+        let maze = Maze::load(maze)?;
         let mut env = config
             .env
             .build(&mphrl::experiment::config::Task::Maze(Box::new(

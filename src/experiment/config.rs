@@ -2,7 +2,7 @@
 //! lifelong schedule. Every hyperparameter can be set from a TOML file; unknown keys are
 //! errors that name the file.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -13,7 +13,7 @@ use crate::env::{
 };
 use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
-use crate::maze::{Maze, MazeError};
+use crate::maze::{shipped, Maze, MazeError};
 use crate::mphrl::{AgentConfig, PrimitivesConfig};
 
 /// Which environment the tasks run in.
@@ -22,16 +22,18 @@ use crate::mphrl::{AgentConfig, PrimitivesConfig};
 pub enum EnvConfig {
     /// The point mass in the mazes (fast).
     PointMaze {
-        /// The tasks: maze files, in order.
-        tasks: Vec<PathBuf>,
+        /// The tasks in order: maze references, each a shipped maze's name (`10-maze/01`) or
+        /// a maze file's path ending in `.toml` ([`crate::maze::shipped`]).
+        tasks: Vec<String>,
         /// Environment parameters.
         #[serde(default)]
         config: PointMazeConfig,
     },
     /// MuJoCo's ant in the mazes (the paper's setting).
     AntMaze {
-        /// The tasks: maze files, in order.
-        tasks: Vec<PathBuf>,
+        /// The tasks in order: maze references, each a shipped maze's name (`10-maze/01`) or
+        /// a maze file's path ending in `.toml` ([`crate::maze::shipped`]).
+        tasks: Vec<String>,
         /// Environment parameters.
         #[serde(default)]
         config: AntMazeConfig,
@@ -85,13 +87,13 @@ impl EnvConfig {
         }
     }
 
-    /// The tasks as the configuration names them: maze files or pick-and-place task names.
+    /// The tasks as the configuration names them: maze references or pick-and-place task
+    /// names.
     pub fn task_ids(&self) -> Vec<String> {
         match self {
-            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => {
-                tasks.iter().map(|f| f.display().to_string()).collect()
-            }
-            EnvConfig::PickPlace { tasks, .. } => tasks.clone(),
+            EnvConfig::PointMaze { tasks, .. }
+            | EnvConfig::AntMaze { tasks, .. }
+            | EnvConfig::PickPlace { tasks, .. } => tasks.clone(),
         }
     }
 
@@ -126,6 +128,11 @@ impl EnvConfig {
         if self.num_tasks() == 0 {
             return Err(InvalidValue::new("tasks", "at least one task", "none"));
         }
+        if let EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } = self {
+            if let Some(bad) = tasks.iter().find(|t| !shipped::is_reference(t)) {
+                return Err(InvalidValue::new("tasks", shipped::EXPECTED, bad));
+            }
+        }
         let config = match self {
             EnvConfig::PointMaze { config, .. } => config.validate(),
             EnvConfig::AntMaze { config, .. } => config.validate(),
@@ -150,7 +157,7 @@ impl EnvConfig {
         match self {
             EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks
                 .iter()
-                .map(|f| Ok(Task::Maze(Box::new(Maze::from_file(f)?))))
+                .map(|f| Ok(Task::Maze(Box::new(Maze::load(f)?))))
                 .collect(),
             EnvConfig::PickPlace { tasks, .. } => tasks
                 .iter()

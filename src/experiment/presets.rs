@@ -3,12 +3,11 @@
 //! presets` lists them; `mphrl train NAME` runs one. A maze preset is named
 //! `WORLD-EXPERIMENT` with WORLD `point` or `ant`, e.g. `point-10-maze-noise-c`.
 
-use std::path::PathBuf;
-
 use super::config::{EnvConfig, TrainConfig};
 use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig, StartDrop};
 use crate::evaluation::EvaluationConfig;
 use crate::lifelong::LifelongConfig;
+use crate::maze::shipped;
 use crate::mphrl::model_primitive::LearnPrimitivesConfig;
 use crate::mphrl::{
     AgentConfig, GatingConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig,
@@ -84,18 +83,20 @@ struct ArmExperiment {
     build: fn() -> TrainConfig,
 }
 
-fn maze_files(names: &[&str]) -> Vec<PathBuf> {
-    names
-        .iter()
-        .map(|n| PathBuf::from(format!("mazes/{n}")))
-        .collect()
+/// The shipped mazes `names` as tasks.
+fn mazes(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| n.to_string()).collect()
 }
 
-/// Tasks 1..=n of a taskset directory (`mazes/DIR/01.toml`, ...).
-fn taskset(dir: &str, n: usize) -> Vec<PathBuf> {
-    (1..=n)
-        .map(|i| PathBuf::from(format!("mazes/{dir}/{i:02}.toml")))
-        .collect()
+/// Tasks 1..=n of a shipped taskset (`10-maze/01`, ...).
+fn taskset(set: &str, n: usize) -> Vec<String> {
+    let tasks = mazes(&shipped::taskset(set));
+    assert!(
+        tasks.len() >= n,
+        "the shipped taskset {set} has {} tasks",
+        tasks.len()
+    );
+    tasks[..n].to_vec()
 }
 
 /// The PPO schedule of a world.
@@ -148,7 +149,7 @@ pub fn ant_maze_config() -> AntMazeConfig {
 }
 
 /// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
-fn run(world: World, tasks: Vec<PathBuf>, method: Method, labels: LabelScheme) -> TrainConfig {
+fn run(world: World, tasks: Vec<String>, method: Method, labels: LabelScheme) -> TrainConfig {
     let (env, budget) = match world {
         World::Point => (
             EnvConfig::PointMaze {
@@ -317,22 +318,22 @@ static EXPERIMENTS: &[Experiment] = &[
     Experiment {
         name: "l-maze-mphrl",
         description: "single task (Fig. 2): MPHRL, 2 primitives (H-V corridors), L-Maze",
-        build: |w| run(w, maze_files(&["l-maze.toml"]), Method::Mphrl, LabelScheme::HorizontalVertical),
+        build: |w| run(w, mazes(&["l-maze"]), Method::Mphrl, LabelScheme::HorizontalVertical),
     },
     Experiment {
         name: "l-maze-ppo",
         description: "single task (Fig. 2): PPO baseline, L-Maze",
-        build: |w| run(w, maze_files(&["l-maze.toml"]), Method::Ppo, LabelScheme::Corridor),
+        build: |w| run(w, mazes(&["l-maze"]), Method::Ppo, LabelScheme::Corridor),
     },
     Experiment {
         name: "d-maze-mphrl",
         description: "single task (Fig. 2): MPHRL, 4 primitives (corridors), D-Maze",
-        build: |w| run(w, maze_files(&["d-maze.toml"]), Method::Mphrl, LabelScheme::Corridor),
+        build: |w| run(w, mazes(&["d-maze"]), Method::Mphrl, LabelScheme::Corridor),
     },
     Experiment {
         name: "d-maze-ppo",
         description: "single task (Fig. 2): PPO baseline, D-Maze",
-        build: |w| run(w, maze_files(&["d-maze.toml"]), Method::Ppo, LabelScheme::Corridor),
+        build: |w| run(w, mazes(&["d-maze"]), Method::Ppo, LabelScheme::Corridor),
     },
     Experiment {
         name: "10-maze-mphrl",

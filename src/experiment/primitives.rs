@@ -16,7 +16,7 @@ use crate::nn::NnError;
 /// The directions, in label order (`LabelScheme::Corridor`: E=0, N=1, W=2, S=3).
 pub const DIRECTIONS: [&str; 4] = ["e", "n", "w", "s"];
 
-/// Corridor environments per direction (`mazes/corridors/{dir}-{1,2,3}.toml`).
+/// Corridor environments per direction (the shipped `corridors/{dir}-{1,2,3}`).
 pub const ENVIRONMENTS_PER_DIRECTION: usize = 3;
 
 /// Why the primitives could not be learned.
@@ -43,7 +43,7 @@ pub fn learn_corridor_primitives(
     let mut nets = Vec::with_capacity(DIRECTIONS.len());
     for (k, dir) in DIRECTIONS.iter().enumerate() {
         let mazes: Vec<Maze> = (1..=ENVIRONMENTS_PER_DIRECTION)
-            .map(|i| Maze::from_file(format!("mazes/corridors/{dir}-{i}.toml")))
+            .map(|i| Maze::shipped(&corridor(dir, i)))
             .collect::<Result<_, _>>()?;
         let envs: Vec<Box<dyn Env>> = (0..config.agent.ppo.actors)
             .map(|i| build(mazes[i % mazes.len()].clone()))
@@ -120,34 +120,38 @@ pub fn corridor_experience(
     steps: usize,
     seed: u64,
 ) -> Result<(Experience, Vec<f32>), LearnError> {
-    let files: Vec<String> = DIRECTIONS
+    let mazes: Vec<String> = DIRECTIONS
         .iter()
-        .flat_map(|dir| {
-            (1..=ENVIRONMENTS_PER_DIRECTION).map(move |i| format!("mazes/corridors/{dir}-{i}.toml"))
-        })
+        .flat_map(|dir| (1..=ENVIRONMENTS_PER_DIRECTION).map(move |i| corridor(dir, i)))
         .collect();
     maze_experience(
         build,
-        &files,
+        &mazes,
         steps.div_ceil(ENVIRONMENTS_PER_DIRECTION),
         seed,
     )
 }
 
-/// `steps` transitions of uniformly random actions in each of the mazes `files` (in turn,
+/// The shipped corridor environment `i` (from 1) of direction `dir` (`corridors/e-1`).
+fn corridor(dir: &str, i: usize) -> String {
+    format!("corridors/{dir}-{i}")
+}
+
+/// `steps` transitions of uniformly random actions in each of the mazes `mazes` (maze
+/// references: shipped names or `.toml` files; in turn,
 /// environments built by `build`, episodes from the maze's start seeded from `seed`), with
 /// the corridor labels of their states; and the per-dimension std of the next states.
 pub fn maze_experience(
     build: &dyn Fn(Maze) -> Box<dyn Env>,
-    files: &[impl AsRef<std::path::Path>],
+    mazes: &[impl AsRef<str>],
     steps: usize,
     seed: u64,
 ) -> Result<(Experience, Vec<f32>), LearnError> {
     use rand::{RngExt, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xE7A1);
     let mut x = Experience::default();
-    for file in files {
-        let mut env = build(Maze::from_file(file)?);
+    for maze in mazes {
+        let mut env = build(Maze::load(maze.as_ref())?);
         let (d, a) = (env.observation_dim(), env.action_dim());
         x.dims = (d, a);
         let (mut obs, mut next) = (vec![0.0; d], vec![0.0; d]);

@@ -258,9 +258,10 @@ impl std::fmt::Display for Ratio {
     }
 }
 
-/// A task's name: the maze's name for a maze file, else the id itself (pick-and-place).
+/// A task's name: the maze's name for a maze reference, else the id itself (pick-and-place,
+/// or a maze file that is not there).
 fn task_name(id: &str) -> String {
-    Maze::from_file(id).map_or_else(|_| id.to_string(), |m| m.name().to_string())
+    Maze::load(id).map_or_else(|_| id.to_string(), |m| m.name().to_string())
 }
 
 /// Points of the common timestep grid of the curves.

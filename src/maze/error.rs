@@ -10,6 +10,9 @@ pub enum MazeError {
     /// The file could not be read.
     #[error("{file}: cannot read the maze file: {error}")]
     Io { file: String, error: std::io::Error },
+    /// A maze reference that is neither a `.toml` path nor a shipped maze's name.
+    #[error("{file}: no such maze: expected {}", super::shipped::EXPECTED)]
+    Unknown { file: String },
     /// The text is not valid TOML for a maze (syntax, unknown key, wrong type); `message`
     /// is the TOML parser's, which names the line, column and key.
     #[error("{file}: {message}")]
@@ -101,6 +104,7 @@ impl MazeError {
     pub fn file(&self) -> &str {
         match self {
             MazeError::Io { file, .. }
+            | MazeError::Unknown { file }
             | MazeError::Parse { file, .. }
             | MazeError::InvalidValue { file, .. }
             | MazeError::TooFewWaypoints { file, .. }

@@ -4,6 +4,9 @@
 //! Everything here is plane geometry in `f32` metres in the floor plane (x east, y north);
 //! nothing knows the physics engine. Walls are boxes standing on z = 0.
 //!
+//! The mazes of the paper ship compiled in ([`shipped`]): [`Maze::load`] takes a shipped
+//! maze's name or a file path, [`Maze::shipped`] a name.
+//!
 //! # File format (TOML)
 //!
 //! ```toml
@@ -46,6 +49,7 @@ mod geometry;
 mod labels;
 mod outline;
 mod path_distance;
+pub mod shipped;
 mod spec;
 mod walls;
 
@@ -85,6 +89,26 @@ impl Maze {
     /// Validates `spec` and builds the maze; errors name the file as `<spec>`.
     pub fn new(spec: MazeSpec) -> Result<Maze, MazeError> {
         Maze::from_spec(spec, "<spec>")
+    }
+
+    /// The maze a reference names: a `.toml` path is read from disk, anything else must be a
+    /// shipped maze's name (`l-maze`, `10-maze/01`, `corridors/e-1`, …; see [`shipped`]).
+    /// Errors name the reference (or the shipped file).
+    pub fn load(reference: &str) -> Result<Maze, MazeError> {
+        if shipped::is_file(reference) {
+            Maze::from_file(reference)
+        } else {
+            Maze::shipped(reference)
+        }
+    }
+
+    /// The shipped maze called `name` (compiled in: no file is read).
+    pub fn shipped(name: &str) -> Result<Maze, MazeError> {
+        shipped::find(name)
+            .ok_or_else(|| MazeError::Unknown {
+                file: name.to_string(),
+            })?
+            .load()
     }
 
     /// Reads and validates the maze file at `path`; errors name that file.
