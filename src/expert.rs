@@ -247,6 +247,16 @@ pub struct Expert {
     dt: f32,
 }
 
+/// The expert in [`crate::env::releases::record_releases`]: a new one for every episode.
+impl crate::env::releases::Controller for Expert {
+    fn reset(&mut self, env: &PickPlace, _seed: u64) {
+        *self = Expert::new(env);
+    }
+    fn act(&mut self, env: &PickPlace, _obs: &[f32], action: &mut [f32]) {
+        action.copy_from_slice(&Expert::act(self, env));
+    }
+}
+
 impl Expert {
     /// An expert for `env` in its current (start) state.
     pub fn new(env: &PickPlace) -> Self {

@@ -4,6 +4,7 @@
 
 use crate::common;
 use mphrl::env::pick_place::{check_action, TASKS};
+use mphrl::env::releases::Controller;
 use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
 use mphrl::env::stage::{potential, Stage};
 use mphrl::env::{
@@ -744,4 +745,48 @@ fn the_stall_rule_truncates_only_episodes_whose_stage_stops_advancing() {
         .find(|_| again.step(&hold, &mut obs).truncated)
         .unwrap();
     assert_eq!(steps, 60);
+}
+
+/// The expert, but it opens the hand as soon as its box reaches the drop stage (about three
+/// box sizes above the target).
+struct EarlyRelease(mphrl::expert::Expert);
+
+impl Controller for EarlyRelease {
+    fn reset(&mut self, env: &PickPlace, seed: u64) {
+        Controller::reset(&mut self.0, env, seed);
+    }
+    fn act(&mut self, env: &PickPlace, obs: &[f32], action: &mut [f32]) {
+        Controller::act(&mut self.0, env, obs, action);
+        if env.stage() == Some(Stage::Drop) {
+            action[4] = -1.0;
+        }
+    }
+}
+
+#[test]
+fn releases_are_measured_per_drop_type_where_the_hand_lets_go() {
+    use mphrl::env::releases::{record_releases, ReleaseTable};
+    use mphrl::expert::Expert;
+    let task = PickPlaceTask::new(0).unwrap();
+    let mut env = PickPlace::new(task, config());
+    // The expert solves task-0 (box 0 to slot 0, then box 1 on top of it) with one
+    // completed release per drop, each from a few millimetres above the target.
+    let mut hand = Expert::new(&env);
+    let expert = record_releases(&mut env, &mut hand, 4, 7);
+    assert_eq!((expert.episodes, expert.solved), (4, 4));
+    assert_eq!(expert.counts(0, 0, 0), (4, 4));
+    assert_eq!(expert.counts(1, 0, 1), (4, 4));
+    let text = expert.markdown();
+    assert!(
+        text.contains("| box 1 → slot 0, on a box | 4 | 4 (100 %) |"),
+        "{text}"
+    );
+    // Let go at the start of the drop stage, the boxes fall from several centimetres.
+    let mut hand = EarlyRelease(Expert::new(&env));
+    let early = record_releases(&mut env, &mut hand, 4, 7);
+    let (attempts, _) = early.counts(0, 0, 0);
+    assert!(attempts >= 4, "{}", early.markdown());
+    let heights = |t: &ReleaseTable| t.mean_release_height(0, 0, 0).unwrap();
+    assert!(heights(&expert) < 0.01, "{}", expert.markdown());
+    assert!(heights(&early) > 0.02, "{}", early.markdown());
 }

@@ -439,7 +439,7 @@ fn bad_inputs_are_named() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("different tasksets") && err.contains("l-maze.toml"),
+        err.contains("different tasksets") && err.contains("[\"l-maze\"]"),
         "{err}"
     );
     let twin = root.join("twin");

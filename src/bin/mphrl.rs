@@ -202,6 +202,29 @@ enum Command {
         #[arg(long)]
         actions: Option<PathBuf>,
     },
+    /// Where pick-and-place boxes are let go and where they end, per drop type (box, slot,
+    /// level): release height and offset from the target, completion, rest and place 0.5 s
+    /// later, over many episodes of the scripted expert or of a run's agent.
+    Releases {
+        /// The task: its number 0-7 or its name (task-0 .. task-7).
+        #[arg(long)]
+        task: String,
+        /// A pick-and-place run (its directory or checkpoint.bin) whose agent acts, with its
+        /// stochastic policy as in training, in its environment; without it, the scripted
+        /// expert in the default one.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Start every episode at this drop (1-based); default: the run's start-drop
+        /// distribution, the first drop for the expert.
+        #[arg(long)]
+        start_drop: Option<usize>,
+        /// Episodes.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Seed of the episodes' start states (and the agent's action noise).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Lists the presets, one line each; `--show PRESET` prints one preset's whole
     /// configuration as TOML, which `mphrl train FILE` takes back unchanged.
     Presets {
@@ -455,6 +478,13 @@ fn run(cli: Cli) -> Result<()> {
             gif,
             actions,
         } => expert(&task, seed, out, gif, actions),
+        Command::Releases {
+            task,
+            run,
+            start_drop,
+            episodes,
+            seed,
+        } => releases(&task, run.as_deref(), start_drop, episodes, seed),
         Command::Train {
             what,
             seed,
@@ -1106,6 +1136,108 @@ fn parse_task(text: &str, arg: &str) -> Result<mphrl::env::PickPlaceTask> {
         Err(_) => PickPlaceTask::from_name(text),
     }
     .with_context(|| format!("{arg} {text}"))
+}
+
+/// `mphrl releases`.
+fn releases(
+    task: &str,
+    run: Option<&Path>,
+    start_drop: Option<usize>,
+    episodes: usize,
+    seed: u64,
+) -> Result<()> {
+    use mphrl::env::releases::{record_releases, Controller};
+    use mphrl::env::{PickPlace, PickPlaceConfig, StartDrop};
+    use mphrl::experiment::EnvConfig;
+    use rand::SeedableRng;
+
+    struct AgentHand<'a> {
+        acting: mphrl::mphrl::agent::Acting<'a>,
+        scratch: mphrl::mphrl::agent::ActScratch,
+        rng: rand_chacha::ChaCha8Rng,
+    }
+    impl Controller for AgentHand<'_> {
+        fn reset(&mut self, _env: &PickPlace, seed: u64) {
+            self.rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        }
+        fn act(&mut self, env: &PickPlace, obs: &[f32], action: &mut [f32]) {
+            use mphrl::env::Env;
+            self.acting.act(
+                obs,
+                || env.labels(),
+                &mut self.scratch,
+                &mut self.rng,
+                action,
+            );
+        }
+    }
+
+    let task = parse_task(task, "--task")?;
+    let loaded = run.map(mphrl::lifelong::load_checkpoint).transpose()?;
+    let mut config = match &loaded {
+        None => PickPlaceConfig::default(),
+        Some((c, _)) => match &c.env {
+            EnvConfig::PickPlace { config, .. } => config.clone(),
+            other => bail!(
+                "{}: a {} run, expected a pick-place run",
+                run.unwrap_or(Path::new("")).display(),
+                other.kind()
+            ),
+        },
+    };
+    let drops = task.drops().len();
+    if let Some(k) = start_drop {
+        if !(1..=drops).contains(&k) {
+            bail!("--start-drop {k}: {} has drops 1 to {drops}", task.name());
+        }
+        config.start_drop =
+            StartDrop::Weights((1..=drops).map(|i| (i == k) as u8 as f32).collect());
+    } else if loaded.is_none() {
+        config.start_drop = StartDrop::First;
+    }
+    let mut env = PickPlace::new(task, config);
+    let table = match &loaded {
+        None => {
+            let mut expert = mphrl::expert::Expert::new(&env);
+            record_releases(&mut env, &mut expert, episodes, seed)
+        }
+        Some((_, agent)) => {
+            use mphrl::env::Env;
+            if agent.obs_dim != env.observation_dim() || agent.act_dim != env.action_dim() {
+                bail!(
+                    "{}: the agent takes {} observations and {} actions, this environment {} and {}",
+                    run.unwrap_or(Path::new("")).display(),
+                    agent.obs_dim,
+                    agent.act_dim,
+                    env.observation_dim(),
+                    env.action_dim()
+                );
+            }
+            let acting = agent.acting();
+            let mut hand = AgentHand {
+                scratch: acting.scratch(),
+                acting,
+                rng: rand_chacha::ChaCha8Rng::seed_from_u64(0),
+            };
+            record_releases(&mut env, &mut hand, episodes, seed)
+        }
+    };
+    let who = run.map_or("the scripted expert".to_string(), |r| {
+        r.display().to_string()
+    });
+    let start = match (start_drop, run) {
+        (Some(k), _) => format!("every episode from drop {k} of {drops}"),
+        (None, Some(_)) => "from the run's start-drop distribution".to_string(),
+        (None, None) => "from the first drop".to_string(),
+    };
+    say!(
+        "{}, {who}, {start}: {} episodes, {} solved",
+        task.name(),
+        table.episodes,
+        table.solved,
+    );
+    say!("{}", table.markdown());
+    Ok(())
 }
 
 /// `mphrl expert`.

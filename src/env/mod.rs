@@ -8,6 +8,7 @@ pub mod ant_maze;
 pub mod ant_motion;
 pub mod pick_place;
 pub mod point_maze;
+pub mod releases;
 pub mod stacker;
 pub mod stage;
 pub mod start_drop;
