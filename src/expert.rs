@@ -257,6 +257,23 @@ impl crate::env::releases::Controller for Expert {
     }
 }
 
+/// The expert, except that it opens the hand as soon as its box reaches the drop stage
+/// (the grasp site within 1.5 box sizes of the point 3 box sizes above the target): how the
+/// trained agents let go (`mphrl releases --early-release`).
+pub struct EarlyRelease(pub Expert);
+
+impl crate::env::releases::Controller for EarlyRelease {
+    fn reset(&mut self, env: &PickPlace, seed: u64) {
+        self.0.reset(env, seed);
+    }
+    fn act(&mut self, env: &PickPlace, obs: &[f32], action: &mut [f32]) {
+        crate::env::releases::Controller::act(&mut self.0, env, obs, action);
+        if env.stage() == Some(Stage::Drop) {
+            action[4] = -1.0;
+        }
+    }
+}
+
 impl Expert {
     /// An expert for `env` in its current (start) state.
     pub fn new(env: &PickPlace) -> Self {

@@ -4,7 +4,6 @@
 
 use crate::common;
 use mphrl::env::pick_place::{check_action, TASKS};
-use mphrl::env::releases::Controller;
 use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
 use mphrl::env::stage::{potential, Stage};
 use mphrl::env::{
@@ -747,26 +746,10 @@ fn the_stall_rule_truncates_only_episodes_whose_stage_stops_advancing() {
     assert_eq!(steps, 60);
 }
 
-/// The expert, but it opens the hand as soon as its box reaches the drop stage (about three
-/// box sizes above the target).
-struct EarlyRelease(mphrl::expert::Expert);
-
-impl Controller for EarlyRelease {
-    fn reset(&mut self, env: &PickPlace, seed: u64) {
-        Controller::reset(&mut self.0, env, seed);
-    }
-    fn act(&mut self, env: &PickPlace, obs: &[f32], action: &mut [f32]) {
-        Controller::act(&mut self.0, env, obs, action);
-        if env.stage() == Some(Stage::Drop) {
-            action[4] = -1.0;
-        }
-    }
-}
-
 #[test]
 fn releases_are_measured_per_drop_type_where_the_hand_lets_go() {
     use mphrl::env::releases::{record_releases, ReleaseTable};
-    use mphrl::expert::Expert;
+    use mphrl::expert::{EarlyRelease, Expert};
     let task = PickPlaceTask::new(0).unwrap();
     let mut env = PickPlace::new(task, config());
     // The expert solves task-0 (box 0 to slot 0, then box 1 on top of it) with one
@@ -777,8 +760,13 @@ fn releases_are_measured_per_drop_type_where_the_hand_lets_go() {
     assert_eq!(expert.counts(0, 0, 0), (4, 4));
     assert_eq!(expert.counts(1, 0, 1), (4, 4));
     let text = expert.markdown();
+    // Every episode reached the drop stage of each drop, its hand within millimetres of the
+    // drop point, and completed it at its one release.
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| box 1 → slot 0, on a box | drop 4 | "));
     assert!(
-        text.contains("| box 1 → slot 0, on a box | 4 | 4 (100 %) |"),
+        row.is_some_and(|r| r.contains(" | 4 | 4 (100 %) | ")),
         "{text}"
     );
     // Let go at the start of the drop stage, the boxes fall from several centimetres.

@@ -214,7 +214,14 @@ enum Command {
         /// expert in the default one.
         #[arg(long)]
         run: Option<PathBuf>,
-        /// Start every episode at this drop (1-based); default: the run's start-drop
+        /// The scripted expert acts, in the run's environment when `--run` is given.
+        #[arg(long)]
+        expert: bool,
+        /// The expert opens its hand as soon as the drop stage begins (about three box
+        /// sizes above the target), as the trained agents do.
+        #[arg(long)]
+        early_release: bool,
+        /// Start every episode at this drop (1-based); default: the agent's run's start-drop
         /// distribution, the first drop for the expert.
         #[arg(long)]
         start_drop: Option<usize>,
@@ -481,10 +488,20 @@ fn run(cli: Cli) -> Result<()> {
         Command::Releases {
             task,
             run,
+            expert,
+            early_release,
             start_drop,
             episodes,
             seed,
-        } => releases(&task, run.as_deref(), start_drop, episodes, seed),
+        } => releases(
+            &task,
+            run.as_deref(),
+            expert || early_release,
+            early_release,
+            start_drop,
+            episodes,
+            seed,
+        ),
         Command::Train {
             what,
             seed,
@@ -1142,6 +1159,8 @@ fn parse_task(text: &str, arg: &str) -> Result<mphrl::env::PickPlaceTask> {
 fn releases(
     task: &str,
     run: Option<&Path>,
+    expert: bool,
+    early_release: bool,
     start_drop: Option<usize>,
     episodes: usize,
     seed: u64,
@@ -1192,16 +1211,12 @@ fn releases(
         }
         config.start_drop =
             StartDrop::Weights((1..=drops).map(|i| (i == k) as u8 as f32).collect());
-    } else if loaded.is_none() {
+    } else if loaded.is_none() || expert {
         config.start_drop = StartDrop::First;
     }
     let mut env = PickPlace::new(task, config);
     let table = match &loaded {
-        None => {
-            let mut expert = mphrl::expert::Expert::new(&env);
-            record_releases(&mut env, &mut expert, episodes, seed)
-        }
-        Some((_, agent)) => {
+        Some((_, agent)) if !expert => {
             use mphrl::env::Env;
             if agent.obs_dim != env.observation_dim() || agent.act_dim != env.action_dim() {
                 bail!(
@@ -1221,14 +1236,29 @@ fn releases(
             };
             record_releases(&mut env, &mut hand, episodes, seed)
         }
+        _ if early_release => {
+            let mut hand = mphrl::expert::EarlyRelease(mphrl::expert::Expert::new(&env));
+            record_releases(&mut env, &mut hand, episodes, seed)
+        }
+        _ => {
+            let mut hand = mphrl::expert::Expert::new(&env);
+            record_releases(&mut env, &mut hand, episodes, seed)
+        }
     };
-    let who = run.map_or("the scripted expert".to_string(), |r| {
-        r.display().to_string()
-    });
-    let start = match (start_drop, run) {
+    let expert_name = if early_release {
+        "the scripted expert, letting go as the drop stage begins,"
+    } else {
+        "the scripted expert"
+    };
+    let who = match (run, expert) {
+        (Some(r), false) => format!("the agent of {}", r.display()),
+        (Some(r), true) => format!("{expert_name} in the environment of {}", r.display()),
+        (None, _) => expert_name.to_string(),
+    };
+    let start = match (start_drop, run.is_some() && !expert) {
         (Some(k), _) => format!("every episode from drop {k} of {drops}"),
-        (None, Some(_)) => "from the run's start-drop distribution".to_string(),
-        (None, None) => "from the first drop".to_string(),
+        (None, true) => "from the run's start-drop distribution".to_string(),
+        (None, false) => "from the first drop".to_string(),
     };
     say!(
         "{}, {who}, {start}: {} episodes, {} solved",

@@ -18,7 +18,7 @@
 
 use super::pick_place::{Drop, PickPlace};
 use super::stacker::BOX_HALF;
-use super::stage::Geometry;
+use super::stage::{Geometry, Stage};
 use super::Step;
 
 /// Control steps (0.01 s each) after a release's outcome at which its aftermath is read.
@@ -35,6 +35,9 @@ pub struct Aftermath {
     pub tilt_deg: f32,
     /// Whether the hand holds it again.
     pub held: bool,
+    /// Whether it is the box of a later drop, past that drop's reach-above stage (the
+    /// hand is at it again on purpose: tasks that move one box twice in a row).
+    pub taken_again: bool,
 }
 
 impl Aftermath {
@@ -46,10 +49,12 @@ impl Aftermath {
     /// Where the box ends, read from its height: `on target` (within the stage rules'
     /// tolerance of 1.5 box sizes across and 2 mm up), else `table` (its centre one box half
     /// above the floor level, ±5 mm), `on a box` (three halves), `elsewhere` (tilted, on a
-    /// wall or a slope, in the air), or `held`.
+    /// wall or a slope, in the air), `taken again` (for its next drop) or `held`.
     pub fn place(&self, target_z: f32) -> &'static str {
         let z = target_z + self.offset[1];
-        if self.held {
+        if self.taken_again {
+            "taken again"
+        } else if self.held {
             "held"
         } else if self.offset[0].abs() < 1.5 * BOX_HALF && self.offset[1].abs() < 0.002 {
             "on target"
@@ -98,6 +103,23 @@ pub struct ReleaseRecorder {
     held_at: Option<(usize, [f32; 2])>,
     pending: Vec<Pending>,
     done: Vec<Release>,
+    /// Per drop worked on: its index, the drop, the furthest stage reached and the
+    /// closest approach of the grasp site to the drop point (m).
+    furthest: Vec<(usize, Drop, Stage, f32)>,
+}
+
+/// What one episode did: its releases, and how far it got with each drop it worked on.
+#[derive(Clone, Debug, Default)]
+pub struct EpisodeReleases {
+    /// The releases, in order of their outcome.
+    pub releases: Vec<Release>,
+    /// Each drop the episode worked on (from its start drop to the one it ended in), with
+    /// the furthest stage it reached there and the closest approach (m) of the grasp site
+    /// to the drop point, 3 box sizes above the target (the drop stage begins within 1.5
+    /// box sizes of it).
+    pub furthest: Vec<(Drop, Stage, f32)>,
+    /// Whether it finished every drop.
+    pub solved: bool,
 }
 
 /// Whether the hand holds the box of `drop` (`g` its geometry): a pinch, both sides of
@@ -123,7 +145,7 @@ fn offset(g: &Geometry) -> [f32; 2] {
     ]
 }
 
-fn aftermath(env: &PickPlace, drop: Drop, target: [f32; 2]) -> Aftermath {
+fn aftermath(env: &PickPlace, drop_index: usize, drop: Drop, target: [f32; 2]) -> Aftermath {
     let s = env.stacker().state().boxes[drop.box_index];
     let g = Geometry {
         target,
@@ -136,6 +158,11 @@ fn aftermath(env: &PickPlace, drop: Drop, target: [f32; 2]) -> Aftermath {
         speed: (s.velocity[0].powi(2) + s.velocity[1].powi(2)).sqrt(),
         tilt_deg: folded.min(q - folded).to_degrees(),
         held: held(env, &g),
+        taken_again: env.drops_done() > drop_index
+            && env
+                .current_drop()
+                .is_some_and(|d| d.box_index == drop.box_index)
+            && env.stage().is_some_and(|s| s != Stage::ReachAbove),
     }
 }
 
@@ -174,14 +201,26 @@ impl ReleaseRecorder {
                     target,
                     release_point,
                     completed,
-                    aftermath: aftermath(env, drop, target),
+                    aftermath: aftermath(env, drop_before, drop, target),
                     aftermath_steps: 0,
                 },
                 steps: 0,
             });
         }
-        if let Some(current) = env.current_drop() {
+        if let (Some(current), Some(stage)) = (env.current_drop(), env.stage()) {
+            let i = env.drops_done();
             let g = env.geometry(current);
+            let [ax, az] = g.above_target();
+            let approach = ((g.grasp[0] - ax).powi(2) + (g.grasp[1] - az).powi(2)).sqrt();
+            match self.furthest.last_mut() {
+                Some((j, _, s, closest)) if *j == i => {
+                    if stage.index() > s.index() {
+                        *s = stage;
+                    }
+                    *closest = closest.min(approach);
+                }
+                _ => self.furthest.push((i, current, stage, approach)),
+            }
             if held(env, &g) {
                 self.held_at = Some((env.drops_done(), offset(&g)));
             }
@@ -190,19 +229,27 @@ impl ReleaseRecorder {
 
     fn read(&self, env: &PickPlace, p: Pending) -> Release {
         Release {
-            aftermath: aftermath(env, p.release.drop, p.release.target),
+            aftermath: aftermath(env, p.release.drop_index, p.release.drop, p.release.target),
             aftermath_steps: p.steps,
             ..p.release
         }
     }
 
-    /// The episode's releases, in order of their outcome; those still waiting for their
+    /// What the episode did, `solved` or not; the releases still waiting for their
     /// aftermath read it from `env`'s last state.
-    pub fn finish(mut self, env: &PickPlace) -> Vec<Release> {
+    pub fn finish(mut self, env: &PickPlace, solved: bool) -> EpisodeReleases {
         for p in std::mem::take(&mut self.pending) {
             self.done.push(self.read(env, p));
         }
-        self.done
+        EpisodeReleases {
+            releases: self.done,
+            furthest: self
+                .furthest
+                .into_iter()
+                .map(|(_, d, s, a)| (d, s, a))
+                .collect(),
+            solved,
+        }
     }
 }
 
@@ -243,6 +290,10 @@ struct Row {
     at_rest: usize,
     places: std::collections::BTreeMap<&'static str, usize>,
     completed_then_moved: usize,
+    /// Episodes that worked on this drop, by the furthest stage reached (index).
+    furthest: [usize; 6],
+    /// Their closest approaches to the drop point (m).
+    approach: Moments,
 }
 
 /// Releases summed per drop type (box, slot, level), printable as a Markdown table.
@@ -257,10 +308,15 @@ pub struct ReleaseTable {
 
 impl ReleaseTable {
     /// Adds one episode's releases and whether it solved its task.
-    pub fn add_episode(&mut self, releases: &[Release], solved: bool) {
+    pub fn add_episode(&mut self, episode: &EpisodeReleases) {
         self.episodes += 1;
-        self.solved += solved as usize;
-        for r in releases {
+        self.solved += episode.solved as usize;
+        for (d, stage, approach) in &episode.furthest {
+            let row = self.rows.entry((d.box_index, d.slot, d.level)).or_default();
+            row.furthest[stage.index()] += 1;
+            row.approach.add(*approach);
+        }
+        for r in &episode.releases {
             let d = r.drop;
             let row = self.rows.entry((d.box_index, d.slot, d.level)).or_default();
             row.attempts += 1;
@@ -283,7 +339,7 @@ impl ReleaseTable {
             let place = r.aftermath.place(r.target[1]);
             *row.places.entry(place).or_default() += 1;
             row.completed_then_moved +=
-                (r.completed && !matches!(place, "on target" | "held")) as usize;
+                (r.completed && !matches!(place, "on target" | "held" | "taken again")) as usize;
         }
     }
 
@@ -304,13 +360,21 @@ impl ReleaseTable {
     /// The table: one row per drop type.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| drop (box → slot, level) | release attempts | completed | released at, height above target (mm) | released at, offset across (mm) | not held before | at rest after 0.5 s | where the box is 0.5 s later | completed, then moved off |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+            "| drop (box → slot, level) | episodes at it, by the furthest stage reached | closest approach to the drop point (mm) | release attempts | completed | released at, height above target (mm) | released at, offset across (mm) | not held before | at rest after 0.5 s | where the box is 0.5 s later | completed, then moved off |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
         );
         for ((b, slot, level), r) in &self.rows {
             let places: Vec<String> = r.places.iter().map(|(p, n)| format!("{p} {n}")).collect();
+            let furthest: Vec<String> = Stage::ALL
+                .iter()
+                .zip(r.furthest)
+                .filter(|(_, n)| *n > 0)
+                .map(|(st, n)| format!("{} {n}", st.name()))
+                .collect();
             s += &format!(
-                "| box {b} → slot {slot}, {} | {} | {} ({:.0} %) | {} | {} | {} | {} | {} | {} |\n",
+                "| box {b} → slot {slot}, {} | {} | {} | {} | {} ({:.0} %) | {} | {} | {} | {} | {} | {} |\n",
                 if *level == 0 { "table" } else { "on a box" },
+                furthest.join(", "),
+                r.approach.show(1000.0),
                 r.attempts,
                 r.completed,
                 100.0 * r.completed as f64 / r.attempts.max(1) as f64,
@@ -365,7 +429,7 @@ pub fn record_releases(
                 break;
             }
         }
-        table.add_episode(&recorder.finish(env), solved);
+        table.add_episode(&recorder.finish(env, solved));
     }
     table
 }
