@@ -7,8 +7,9 @@
 //! (one row per iteration), `tasks.csv` (timesteps per task), `checkpoint.bin` (everything
 //! needed to continue exactly, written atomically after every iteration) and
 //! `policy-after-task-N.json` (the subpolicies after each task, for the "experience"
-//! experiment). An interrupted run resumes from its checkpoint and continues as if it had
-//! not stopped.
+//! experiment) and TensorBoard event files (`events.out.tfevents.*`, the same numbers as
+//! metrics.csv: src/tensorboard.rs). An interrupted run resumes from its checkpoint and
+//! continues as if it had not stopped.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,7 @@ use crate::io::{write_atomic, FileLock, LockError};
 use crate::mphrl::{
     Agent, AgentConfig, IterationStats, Method, MixturePolicy, PrimitivesConfig, TaskProgress,
 };
+use crate::tensorboard::{self, metric_tag, task_tag, EventWriter, Payload};
 
 /// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -189,6 +191,11 @@ pub trait Observer {
     fn iteration(&mut self, run: &RunInfo<'_>, record: &IterationRecord);
     /// When a task ends.
     fn task_end(&mut self, run: &RunInfo<'_>, record: &TaskRecord);
+    /// Asked before each iteration: whether the run should stop there (after the last
+    /// iteration's checkpoint, so it can be resumed), as a signal asks `mphrl train` to.
+    fn stop(&self) -> bool {
+        false
+    }
 }
 
 /// Read-only facts about a run for observers.
@@ -217,6 +224,9 @@ pub enum RunError {
     /// Another process trains in the run directory.
     #[error(transparent)]
     Lock(#[from] LockError),
+    /// A TensorBoard event file of the run directory.
+    #[error(transparent)]
+    Events(#[from] crate::tensorboard::EventFileError),
     /// A file of the run directory.
     #[error("{file}: {message}")]
     File {
@@ -262,6 +272,10 @@ pub struct Run {
     agent: Agent,
     state: RunState,
     envs: Option<VecEnv<Box<dyn Env>>>,
+    /// Whether to write TensorBoard event files ([`Run::set_tensorboard`]).
+    tensorboard: bool,
+    /// This session's event file, opened at its first iteration.
+    events: Option<EventWriter>,
     /// Held while the run is open: a second process on the directory is refused.
     _lock: FileLock,
 }
@@ -366,8 +380,12 @@ impl Run {
             agent,
             state: RunState::default(),
             envs: None,
+            tensorboard: true,
+            events: None,
             _lock: lock,
         };
+        // Events of an earlier start that never reached its first checkpoint.
+        tensorboard::keep_through(dir, 0)?;
         run.write_metrics_header()?;
         run.write_tasks()?;
         Ok(run)
@@ -404,6 +422,8 @@ impl Run {
             agent,
             state: ck.state,
             envs: None,
+            tensorboard: true,
+            events: None,
             _lock: lock,
         };
         // A checkpoint written as a task ended has no actors: the next task's are built
@@ -415,11 +435,21 @@ impl Run {
             run.envs = Some(envs);
         }
         run.truncate_metrics()?;
+        tensorboard::keep_through(dir, run.state.total_timesteps)?;
         // The same experiment, perhaps on another thread count: config.toml says which.
         let config_path = dir.join("config.toml");
         write_atomic(&config_path, run.config.to_toml().as_bytes())
             .map_err(|e| file_error(&config_path, e))?;
         Ok(run)
+    }
+
+    /// Whether the run writes TensorBoard event files (on unless turned off here, before
+    /// [`Run::train`]; the files of earlier sessions are kept either way).
+    pub fn set_tensorboard(&mut self, on: bool) {
+        self.tensorboard = on;
+        if !on {
+            self.events = None;
+        }
     }
 
     /// The run's state.
@@ -461,8 +491,11 @@ impl Run {
     ) -> Result<bool, RunError> {
         let lc = self.config.lifelong.clone();
         while !self.state.finished(self.tasks.len(), &lc) {
-            if max_steps.is_some_and(|m| self.state.total_timesteps >= m) {
+            if max_steps.is_some_and(|m| self.state.total_timesteps >= m) || observer.stop() {
                 return Ok(false);
+            }
+            if self.tensorboard && self.events.is_none() {
+                self.open_events()?;
             }
             if !self.state.task_prepared {
                 self.prepare_task()?;
@@ -510,7 +543,9 @@ impl Run {
                 releases: rollout.releases,
                 evaluation,
             };
-            self.append_metrics(&record)?;
+            let row = self.metrics_row(&record);
+            self.append_metrics(&row)?;
+            self.write_iteration_events(&record, &row)?;
             let info = RunInfo {
                 config: &self.config,
                 tasks: &self.tasks,
@@ -535,6 +570,7 @@ impl Run {
                 self.state.window.clear();
                 self.state.task_prepared = false;
                 self.write_tasks()?;
+                self.write_task_events(&task)?;
                 observer.task_end(
                     &RunInfo {
                         config: &self.config,
@@ -620,8 +656,8 @@ impl Run {
             .map_err(|e| file_error(&path, e))
     }
 
-    fn append_metrics(&self, r: &IterationRecord) -> Result<(), RunError> {
-        let path = self.metrics_path();
+    /// The fields of `metrics.csv`'s row of `r`, in [`Run::metrics_header`]'s order.
+    fn metrics_row(&self, r: &IterationRecord) -> Vec<String> {
         let s = &r.stats;
         let p = &s.ppo;
         let row = [
@@ -656,12 +692,80 @@ impl Run {
         ]);
         let terms = self.config.env.reward_terms().len();
         let row = row.chain(s.reward_terms[..terms].iter().map(|x| x.to_string()));
-        let row: Vec<String> = row.collect();
+        row.collect()
+    }
+
+    fn append_metrics(&self, row: &[String]) -> Result<(), RunError> {
+        let path = self.metrics_path();
         let mut f = std::fs::OpenOptions::new()
             .append(true)
             .open(&path)
             .map_err(|e| file_error(&path, e))?;
         writeln!(f, "{}", row.join(",")).map_err(|e| file_error(&path, e))
+    }
+
+    /// Starts this session's event file with the configuration as a text summary (at the
+    /// step the session starts from).
+    fn open_events(&mut self) -> Result<(), RunError> {
+        let mut events = EventWriter::create(&self.dir, self.state.iteration)?;
+        // Indented: a code block in the text plugin's Markdown.
+        let text: String = self
+            .config
+            .to_toml()
+            .lines()
+            .map(|l| format!("    {l}\n"))
+            .collect();
+        events.write(
+            self.state.total_timesteps,
+            Payload::Text {
+                tag: "config".into(),
+                text,
+            },
+        )?;
+        self.events = Some(events);
+        Ok(())
+    }
+
+    /// One scalar per field of the iteration's metrics row (those that hold a finite
+    /// number), under [`metric_tag`]'s names, and the task's own moving success, at the
+    /// run's timesteps.
+    fn write_iteration_events(
+        &mut self,
+        r: &IterationRecord,
+        row: &[String],
+    ) -> Result<(), RunError> {
+        let Some(events) = &mut self.events else {
+            return Ok(());
+        };
+        let header = metrics_header(self.config.env.reward_terms());
+        let mut scalars: Vec<(String, f32)> = header
+            .split(',')
+            .zip(row)
+            .filter_map(|(column, field)| {
+                let x: f64 = field.parse().ok()?;
+                x.is_finite().then(|| (metric_tag(column), x as f32))
+            })
+            .collect();
+        let task = task_tag(r.task, &self.tasks[r.task].name());
+        scalars.push((format!("{task}/moving_success"), r.moving_success_rate));
+        Ok(events.write(r.timesteps, Payload::Scalars(scalars))?)
+    }
+
+    /// The steps the ended task took (`tasks/NN-NAME/timesteps`) and the tasks solved so
+    /// far, at the run's timesteps.
+    fn write_task_events(&mut self, t: &TaskRecord) -> Result<(), RunError> {
+        let Some(events) = &mut self.events else {
+            return Ok(());
+        };
+        let solved = self.state.tasks.iter().filter(|t| t.solved).count();
+        let scalars = vec![
+            (
+                format!("{}/timesteps", task_tag(t.index, &t.name)),
+                t.timesteps as f32,
+            ),
+            ("mphrl/tasks_solved".into(), solved as f32),
+        ];
+        Ok(events.write(self.state.total_timesteps, Payload::Scalars(scalars))?)
     }
 
     /// Drops metrics rows written after the checkpoint (an iteration that ran but whose
@@ -773,7 +877,8 @@ pub struct Snapshot {
 /// Copies the resumable state of the run in `src` (perhaps still training) to `dest`:
 /// `checkpoint.bin`, and `config.toml`, `tasks.csv` and `metrics.csv` as of that
 /// checkpoint (rows a live run appended after it are left out, so the copy is consistent),
-/// the saved subpolicies and learned primitives. `mphrl train ... --out DEST --resume`
+/// the TensorBoard event files as of it too, the saved subpolicies and learned primitives.
+/// `mphrl train ... --out DEST --resume`
 /// continues the copy exactly as the original would have. Refused while another process
 /// trains in `dest`.
 pub fn snapshot(src: &Path, dest: &Path) -> Result<Snapshot, RunError> {
@@ -796,6 +901,12 @@ pub fn snapshot(src: &Path, dest: &Path) -> Result<Snapshot, RunError> {
         .map(|n| format!("policy-after-task-{n}.json"))
         .collect();
     extra.push("primitives.json".into());
+    // The event files as of the checkpoint, as metrics.csv.
+    for path in tensorboard::event_files(src)? {
+        let kept = tensorboard::through(&path, ck.state.total_timesteps)?;
+        let name = path.file_name().expect("an event file has a name");
+        files.push((name.to_string_lossy().into_owned(), kept));
+    }
     for name in extra {
         let path = src.join(&name);
         match std::fs::read(&path) {

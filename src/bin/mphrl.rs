@@ -110,6 +110,9 @@ enum Command {
         /// Log lines instead of a progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Write no TensorBoard event files (by default they go beside metrics.csv).
+        #[arg(long)]
+        no_tensorboard: bool,
     },
     /// Learns the four corridor model primitives (E, N, W, S) on the corridor environments
     /// of mazes/corridors/ and writes them to a file (for `primitives.kind = "learned"`).
@@ -148,7 +151,8 @@ enum Command {
         seed: u64,
     },
     /// Runs presets (or configuration files) × seeds, each in OUT/NAME/seed-S, resuming
-    /// interrupted runs and skipping finished ones; or prints their commands (--list).
+    /// interrupted runs and skipping finished ones; or prints their commands (--list), or
+    /// writes a Slurm job array that runs them (--slurm).
     Sweep {
         /// Preset names (see `mphrl presets`) or configuration files (TOML).
         #[arg(required = true)]
@@ -165,12 +169,22 @@ enum Command {
         /// Print one `mphrl train` command per run instead of running them (for GNU parallel, Slurm).
         #[arg(long)]
         list: bool,
-        /// Only the I-th of N parts (I 0-based): the runs i with i % N == I.
-        #[arg(long)]
+        /// Only the I-th of N parts (I 0-based): the runs i with i % N == I. `auto` (or
+        /// `--shard` without a value) reads I and N from a job array's environment:
+        /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX
+        /// (Kubernetes) with MPHRL_SHARD_COUNT.
+        #[arg(long, num_args = 0..=1, default_missing_value = "auto")]
         shard: Option<String>,
         /// Stop each run after this many environment steps in all (a rerun continues it).
         #[arg(long)]
         max_steps: Option<u64>,
+        /// Write an sbatch script to this file instead of running: a job array with one task
+        /// per run, requeued when preempted or stopped before its time limit.
+        #[arg(long, conflicts_with_all = ["list", "shard"])]
+        slurm: Option<PathBuf>,
+        /// Runs write no TensorBoard event files.
+        #[arg(long)]
+        no_tensorboard: bool,
     },
     /// Tables (Markdown, CSV), learning curves (SVG, PNG) and the MPHRL / PPO ratio of
     /// timesteps from run directories, grouped by preset.
@@ -459,7 +473,17 @@ fn run(cli: Cli) -> Result<()> {
             max_steps,
             threads,
             quiet,
-        } => train(&what, seed, out, resume, max_steps, threads, quiet),
+            no_tensorboard,
+        } => train(
+            &what,
+            seed,
+            out,
+            resume,
+            max_steps,
+            threads,
+            quiet,
+            !no_tensorboard,
+        ),
         Command::LearnPrimitives {
             world,
             out,
@@ -515,7 +539,21 @@ fn run(cli: Cli) -> Result<()> {
             list,
             shard,
             max_steps,
-        } => sweep(&what, &seeds, jobs, &out, list, shard.as_deref(), max_steps),
+            slurm,
+            no_tensorboard,
+        } => sweep(
+            &what,
+            &seeds,
+            jobs,
+            &out,
+            SweepMode {
+                list,
+                slurm: slurm.as_deref(),
+            },
+            shard.as_deref(),
+            max_steps,
+            no_tensorboard,
+        ),
         Command::Report { runs, out } => {
             let report = mphrl::experiment::report::Report::load(&runs)?;
             report.write(&out)?;
@@ -821,43 +859,86 @@ fn render(
     Ok(())
 }
 
+/// What `mphrl sweep` does instead of running the grid, if anything.
+struct SweepMode<'a> {
+    /// Print the commands.
+    list: bool,
+    /// Write an sbatch script here.
+    slurm: Option<&'a Path>,
+}
+
 /// `mphrl sweep`.
+#[allow(clippy::too_many_arguments)]
 fn sweep(
     what: &[String],
-    seeds: &str,
+    seeds_text: &str,
     jobs: Option<usize>,
     out: &Path,
-    list: bool,
+    mode: SweepMode<'_>,
     shard: Option<&str>,
     max_steps: Option<u64>,
+    no_tensorboard: bool,
 ) -> Result<()> {
     use mphrl::experiment::sweep::{self, Event, Outcome, Shard, SweepOptions};
+    use mphrl::interrupt::{Interrupt, OnSecond, EXIT_STOPPED};
     if jobs == Some(0) {
         bail!("--jobs 0: expected at least 1");
     }
-    let seeds = sweep::parse_seeds(seeds)?;
+    let seeds = sweep::parse_seeds(seeds_text)?;
     let mut runs = sweep::plan(what, &seeds, out)?;
+    let exe = std::env::current_exe().context("cannot find the mphrl executable")?;
+    if let Some(file) = mode.slurm {
+        let mut args = what.to_vec();
+        args.extend(["--seeds".into(), seeds_text.into(), "--out".into()]);
+        args.push(out.display().to_string());
+        if let Some(m) = max_steps {
+            args.extend(["--max-steps".into(), m.to_string()]);
+        }
+        if no_tensorboard {
+            args.push("--no-tensorboard".into());
+        }
+        args.extend(["--shard".into(), "auto".into()]);
+        let workdir = std::env::current_dir().context("cannot read the current directory")?;
+        write_atomic(
+            file,
+            sweep::slurm_script(&exe, &workdir, &args, runs.len()).as_bytes(),
+        )?;
+        say!(
+            "wrote {}: a job array of {} task(s), one run each; submit it with: sbatch {}",
+            file.display(),
+            runs.len(),
+            file.display()
+        );
+        return Ok(());
+    }
     if let Some(s) = shard {
-        runs = s.parse::<Shard>()?.select(runs);
+        let shard = match s {
+            "auto" => Shard::from_env(|name| std::env::var(name).ok())?,
+            s => s.parse::<Shard>()?,
+        };
+        runs = shard.select(runs);
     }
     let options = SweepOptions {
         max_steps,
         threads: jobs.map(sweep::threads_per_job),
+        no_tensorboard,
     };
-    let exe = std::env::current_exe().context("cannot find the mphrl executable")?;
-    if list {
+    if mode.list {
         for r in &runs {
             say!("{}", sweep::shell_command(&exe, &r.train_args(&options)));
         }
         return Ok(());
     }
+    let interrupt =
+        Interrupt::install(OnSecond::Count).context("cannot install the signal handlers")?;
     let name = |i: usize| format!("{} seed {}", runs[i].config.name, runs[i].config.seed);
     say!(
         "sweep: {} run(s), {} at a time",
         runs.len(),
         jobs.unwrap_or(1)
     );
-    let outcomes = sweep::run(&exe, &runs, &options, jobs.unwrap_or(1), |e| match e {
+    let jobs = jobs.unwrap_or(1);
+    let outcomes = sweep::run(&exe, &runs, &options, jobs, Some(&interrupt), |e| match e {
         Event::Started { index, log } => {
             say!("started  {} (log: {})", name(*index), log.display())
         }
@@ -871,6 +952,12 @@ fn sweep(
         .collect();
     if !failed.is_empty() {
         bail!("{} run(s) failed: {}", failed.len(), failed.join(", "));
+    }
+    if interrupt.requested() {
+        say!(
+            "sweep: stopped by a signal, every run resumable; run the same sweep again to continue"
+        );
+        std::process::exit(EXIT_STOPPED);
     }
     say!("sweep: every run ended; results under {}", out.display());
     Ok(())
@@ -909,6 +996,7 @@ fn run_dirs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 }
 
 /// `mphrl train`.
+#[allow(clippy::too_many_arguments)]
 fn train(
     what: &str,
     seed: Option<u64>,
@@ -917,9 +1005,13 @@ fn train(
     max_steps: Option<u64>,
     threads: Option<usize>,
     quiet: bool,
+    tensorboard: bool,
 ) -> Result<()> {
     use mphrl::experiment::{presets, TrainConfig};
+    use mphrl::interrupt::{Interrupt, OnSecond, EXIT_STOPPED};
     use mphrl::lifelong::Run;
+    let interrupt =
+        Interrupt::install(OnSecond::Exit).context("cannot install the signal handlers")?;
     let mut config = match presets::preset(what) {
         Some(c) => c,
         None if Path::new(what).exists() => TrainConfig::from_file(Path::new(what))?,
@@ -934,6 +1026,7 @@ fn train(
     let dir =
         out.unwrap_or_else(|| PathBuf::from(format!("runs/{}/seed-{}", config.name, config.seed)));
     let mut run = Run::open(config.clone(), &dir, resume)?;
+    run.set_tensorboard(tensorboard);
     let tasks = run.tasks().len();
     say!(
         "training {} (seed {}) on {} task(s); results in {}",
@@ -942,7 +1035,8 @@ fn train(
         tasks,
         dir.display()
     );
-    let mut observer = progress::Progress::new(&config, tasks, run.state(), max_steps, quiet);
+    let mut observer =
+        progress::Progress::new(&config, tasks, run.state(), max_steps, quiet, interrupt);
     let done = run.train(max_steps, &mut observer)?;
     observer.finish();
     let s = run.state();
@@ -962,11 +1056,18 @@ fn train(
             dir.display()
         );
     } else {
+        let why = match observer.interrupt.signal() {
+            Some(signal) => mphrl::interrupt::signal_name(signal),
+            None => "--max-steps".into(),
+        };
         say!(
-            "stopped at {} steps (--max-steps); continue with: mphrl train {what} --out {} --resume",
+            "stopped at {} steps ({why}); continue with: mphrl train {what} --out {} --resume",
             s.total_timesteps,
             dir.display()
         );
+        if observer.interrupt.requested() {
+            std::process::exit(EXIT_STOPPED);
+        }
     }
     Ok(())
 }
@@ -974,6 +1075,7 @@ fn train(
 mod progress {
     use indicatif::{ProgressBar, ProgressStyle};
     use mphrl::experiment::TrainConfig;
+    use mphrl::interrupt::Interrupt;
     use mphrl::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
 
     /// A progress bar on a terminal, log lines otherwise or with --quiet. The bar counts
@@ -985,6 +1087,8 @@ mod progress {
         budget: u64,
         tasks: usize,
         max_steps: Option<u64>,
+        /// The signals that stop the run.
+        pub interrupt: Interrupt,
     }
 
     impl Progress {
@@ -994,12 +1098,14 @@ mod progress {
             state: &RunState,
             max_steps: Option<u64>,
             quiet: bool,
+            interrupt: Interrupt,
         ) -> Self {
             let mut progress = Self {
                 bar: None,
                 budget: config.lifelong.task_budget,
                 tasks,
                 max_steps,
+                interrupt,
             };
             let bar = (!quiet).then(|| {
                 let b = ProgressBar::new(0);
@@ -1090,6 +1196,10 @@ mod progress {
                 Some(b) => b.println(line),
                 None => tracing::info!("{line}"),
             }
+        }
+
+        fn stop(&self) -> bool {
+            self.interrupt.requested()
         }
     }
 }

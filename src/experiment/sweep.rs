@@ -5,6 +5,9 @@
 //! existing scheduler (a Slurm job array, GNU parallel) or run here `--jobs` at a time.
 //! Every command carries `--resume`: a rerun continues interrupted runs and skips
 //! finished ones (a finished run of another configuration is reported, not skipped).
+//! On a cluster, [`Shard::from_env`] takes a job array's index from the environment and
+//! [`slurm_script`] writes the sbatch script of a whole sweep; a signal to the sweep is
+//! forwarded to its runs, which stop resumably (src/interrupt.rs).
 
 use std::fs::OpenOptions;
 use std::io::Write;
@@ -17,6 +20,7 @@ use std::sync::mpsc;
 use super::config::{ConfigError, TrainConfig};
 use super::presets;
 use super::results::{RunResults, RunStatus};
+use crate::interrupt::{Interrupt, EXIT_STOPPED};
 
 /// A sweep that cannot be planned or run.
 #[derive(Debug, thiserror::Error)]
@@ -30,10 +34,16 @@ pub enum SweepError {
         message: String,
     },
     /// `--shard` is not `I/N` with `I < N`.
-    #[error("--shard {text}: expected I/N with 0 <= I < N (I is 0-based), e.g. 0/10")]
+    #[error("--shard {text}: expected I/N with 0 <= I < N (I is 0-based), e.g. 0/10, or auto")]
     Shard {
         /// The argument.
         text: String,
+    },
+    /// `--shard auto` without a job array's index in the environment, or with a bad one.
+    #[error("--shard auto: {message}")]
+    ShardEnv {
+        /// What is missing or wrong.
+        message: String,
     },
     /// Neither a preset nor a configuration file.
     #[error("{what}: neither a preset (see `mphrl presets`) nor a configuration file")]
@@ -124,6 +134,49 @@ impl FromStr for Shard {
 }
 
 impl Shard {
+    /// The part a job array's task is, from its environment (`var` looks a variable up):
+    /// Slurm's `SLURM_ARRAY_TASK_ID` and `SLURM_ARRAY_TASK_COUNT` (with
+    /// `SLURM_ARRAY_TASK_MIN` and `SLURM_ARRAY_TASK_STEP`, so `--array=1-10` or `0-18:2`
+    /// work too), or a Kubernetes Indexed Job's `JOB_COMPLETION_INDEX` with the count in
+    /// `MPHRL_SHARD_COUNT` (the Job's `completions`, which Kubernetes does not pass on).
+    pub fn from_env(var: impl Fn(&str) -> Option<String>) -> Result<Self, SweepError> {
+        let number = |name: &str| -> Result<Option<usize>, SweepError> {
+            var(name)
+                .map(|v| {
+                    v.trim().parse().map_err(|_| SweepError::ShardEnv {
+                        message: format!("{name}={v}: expected a non-negative integer"),
+                    })
+                })
+                .transpose()
+        };
+        let required = |name: &str, with: &str| {
+            number(name)?.ok_or_else(|| SweepError::ShardEnv {
+                message: format!("{with} is set but {name} is not"),
+            })
+        };
+        let (index, count, from) = if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+            let count = required("SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID")?;
+            let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let step = number("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
+            let index = id.checked_sub(min).map_or(usize::MAX, |d| d / step);
+            (index, count, "SLURM_ARRAY_TASK_ID")
+        } else if let Some(index) = number("JOB_COMPLETION_INDEX")? {
+            let count = required("MPHRL_SHARD_COUNT", "JOB_COMPLETION_INDEX")?;
+            (index, count, "JOB_COMPLETION_INDEX")
+        } else {
+            return Err(SweepError::ShardEnv {
+                message: "neither SLURM_ARRAY_TASK_ID (a Slurm job array) nor                           JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) is set; give --shard I/N"
+                    .into(),
+            });
+        };
+        if index >= count {
+            return Err(SweepError::ShardEnv {
+                message: format!("{from} gives part {index} of {count}: expected fewer"),
+            });
+        }
+        Ok(Self { index, count })
+    }
+
     /// The runs of this part, in grid order.
     pub fn select(&self, runs: Vec<SweepRun>) -> Vec<SweepRun> {
         runs.into_iter()
@@ -153,6 +206,8 @@ pub struct SweepOptions {
     pub max_steps: Option<u64>,
     /// `--threads` of each run (default: the run's own, every core).
     pub threads: Option<usize>,
+    /// `--no-tensorboard` for each run (no event files).
+    pub no_tensorboard: bool,
 }
 
 impl SweepRun {
@@ -173,6 +228,9 @@ impl SweepRun {
         }
         if let Some(t) = options.threads {
             args.extend(["--threads".into(), t.to_string()]);
+        }
+        if options.no_tensorboard {
+            args.push("--no-tensorboard".into());
         }
         args
     }
@@ -287,6 +345,14 @@ pub enum Outcome {
         /// Steps of the whole run so far (steps).
         timesteps: u64,
     },
+    /// A signal stopped it after `timesteps` steps (its checkpoint written); a rerun
+    /// continues it.
+    Interrupted {
+        /// Steps of the whole run as checkpointed (steps).
+        timesteps: u64,
+    },
+    /// A signal stopped the sweep before this run started.
+    NotStarted,
     /// The child failed (its exit status, or why it could not run).
     Failed {
         /// What happened.
@@ -310,6 +376,11 @@ impl std::fmt::Display for Outcome {
                 f,
                 "stopped at {timesteps} steps (--max-steps); rerun the sweep to continue"
             ),
+            Outcome::Interrupted { timesteps } => write!(
+                f,
+                "stopped by a signal at {timesteps} steps; rerun the sweep to continue"
+            ),
+            Outcome::NotStarted => write!(f, "not started (the sweep was stopped)"),
             Outcome::Failed { message } => write!(f, "FAILED: {message}"),
         }
     }
@@ -336,13 +407,16 @@ pub enum Event {
 
 /// Runs `runs` as child processes of `program` (the `mphrl` executable), `jobs` at a time,
 /// each with [`SweepRun::train_args`] and its stdout and stderr appended to
-/// [`SweepRun::log_path`]. Finished runs are skipped. `on_event` sees every start and end,
-/// in the order they happen; returns the outcome of every run, in the order of `runs`.
+/// [`SweepRun::log_path`]. Finished runs are skipped. Each stop request of `interrupt` is
+/// forwarded to the running children (which stop resumably), and no run starts after the
+/// first. `on_event` sees every start and end, in the order they happen; returns the
+/// outcome of every run, in the order of `runs`.
 pub fn run(
     program: &Path,
     runs: &[SweepRun],
     options: &SweepOptions,
     jobs: usize,
+    interrupt: Option<&Interrupt>,
     mut on_event: impl FnMut(&Event),
 ) -> Vec<Outcome> {
     let mut outcomes = vec![Outcome::Skipped; runs.len()];
@@ -356,6 +430,7 @@ pub fn run(
                 let index = next.fetch_add(1, Ordering::Relaxed);
                 let Some(r) = runs.get(index) else { break };
                 let outcome = match r.finished() {
+                    _ if interrupt.is_some_and(Interrupt::requested) => Outcome::NotStarted,
                     Ok(true) => Outcome::Skipped,
                     Err(message) => Outcome::Failed { message },
                     Ok(false) => {
@@ -364,7 +439,7 @@ pub fn run(
                             index,
                             log: r.log_path(),
                         });
-                        run_one(program, r, options)
+                        run_one(program, r, options, interrupt)
                     }
                 };
                 let _ = send.send(Event::Ended { index, outcome });
@@ -381,8 +456,13 @@ pub fn run(
     outcomes
 }
 
-/// Runs one child to its end.
-fn run_one(program: &Path, r: &SweepRun, options: &SweepOptions) -> Outcome {
+/// Runs one child to its end, forwarding `interrupt`'s stop requests to it.
+fn run_one(
+    program: &Path,
+    r: &SweepRun,
+    options: &SweepOptions,
+    interrupt: Option<&Interrupt>,
+) -> Outcome {
     let args = r.train_args(options);
     let log_path = r.log_path();
     let spawned = std::fs::create_dir_all(&r.dir)
@@ -390,16 +470,37 @@ fn run_one(program: &Path, r: &SweepRun, options: &SweepOptions) -> Outcome {
         .and_then(|mut log| {
             writeln!(log, "$ {}", shell_command(program, &args))?;
             let err = log.try_clone()?;
-            Command::new(program)
+            let mut child = Command::new(program)
                 .args(&args)
                 .stdin(Stdio::null())
                 .stdout(log)
                 .stderr(err)
-                .status()
+                .spawn()?;
+            let mut forwarded = 0;
+            loop {
+                if let Some(status) = child.try_wait()? {
+                    return Ok(status);
+                }
+                if let Some(i) = interrupt.filter(|i| i.requests() > forwarded) {
+                    forwarded = i.requests();
+                    let signal = i.signal().unwrap_or(signal_hook::consts::SIGTERM);
+                    // A child that has just exited cannot be signalled; try_wait sees it.
+                    let _ = crate::interrupt::send(child.id(), signal);
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
         });
     match spawned {
         Err(e) => Outcome::Failed {
             message: format!("{}: {e}", log_path.display()),
+        },
+        Ok(status) if status.code() == Some(EXIT_STOPPED) => match RunResults::load(&r.dir) {
+            Ok(results) => Outcome::Interrupted {
+                timesteps: results.total_timesteps(),
+            },
+            Err(e) => Outcome::Failed {
+                message: format!("stopped by a signal, but its results cannot be read: {e}"),
+            },
         },
         Ok(status) if !status.success() => Outcome::Failed {
             message: format!("{status}; see {}", log_path.display()),
@@ -420,6 +521,55 @@ fn run_one(program: &Path, r: &SweepRun, options: &SweepOptions) -> Outcome {
             },
         },
     }
+}
+
+/// The sbatch script of a sweep on a Slurm cluster: one array task per run (`runs` of
+/// them), each `program sweep WHAT... --seeds SEEDS --out OUT --shard auto` in `workdir`
+/// (`sweep_args` are the words after `sweep`, with `--shard auto` among them). `--requeue`
+/// puts a preempted task back in the queue, `--signal=B:USR1@90` warns the script 90 s
+/// before the time limit; the script forwards that (and a SIGTERM) to the sweep, which
+/// stops its run resumably, and requeues its task when the sweep exits with
+/// [`EXIT_STOPPED`], so a run longer than the time limit continues in the next slot.
+pub fn slurm_script(program: &Path, workdir: &Path, sweep_args: &[String], runs: usize) -> String {
+    let mut args = vec!["sweep".to_string()];
+    args.extend_from_slice(sweep_args);
+    let command = shell_command(program, &args);
+    let workdir = shell_command(workdir, &[]);
+    format!(
+        r#"#!/bin/bash
+# Written by `mphrl sweep ... --slurm`: `sbatch` this file. One array task per run; each
+# runs its part of the sweep (--shard auto reads SLURM_ARRAY_TASK_ID) and resumes it from
+# its checkpoint when the task is requeued. Add your cluster's --time, --partition,
+# --cpus-per-task and --mem below.
+#SBATCH --job-name=mphrl-sweep
+#SBATCH --array=0-{last}
+#SBATCH --requeue
+#SBATCH --signal=B:USR1@90
+#SBATCH --open-mode=append
+#SBATCH --output=slurm-%A_%a.out
+#SBATCH --chdir={workdir}
+
+# Slurm signals this script; the sweep stops its run after the iteration in progress.
+trap 'kill -USR1 "$pid" 2>/dev/null' USR1 TERM
+{command} &
+pid=$!
+wait "$pid"
+status=$?
+# A trapped signal interrupts `wait`: wait again until the sweep has exited.
+while kill -0 "$pid" 2>/dev/null; do
+    wait "$pid"
+    status=$?
+done
+# {stopped}: stopped by a signal, resumable. A preemption requeues the task already
+# (--requeue); before a time limit, the task requeues itself.
+if [ "$status" -eq {stopped} ]; then
+    scontrol requeue "$SLURM_JOB_ID" 2>/dev/null || true
+fi
+exit "$status"
+"#,
+        last = runs.max(1) - 1,
+        stopped = EXIT_STOPPED,
+    )
 }
 
 #[cfg(test)]
@@ -474,6 +624,81 @@ mod tests {
     }
 
     #[test]
+    fn shards_come_from_a_job_arrays_environment() {
+        let env = |vars: &[(&str, &str)]| {
+            let vars: Vec<(String, String)> = vars
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect();
+            Shard::from_env(move |name| {
+                vars.iter().find(|(k, _)| k == name).map(|(_, v)| v.clone())
+            })
+        };
+        let slurm = env(&[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]);
+        assert_eq!(slurm.unwrap(), Shard { index: 3, count: 4 });
+        let offset = env(&[
+            ("SLURM_ARRAY_TASK_ID", "14"),
+            ("SLURM_ARRAY_TASK_COUNT", "5"),
+            ("SLURM_ARRAY_TASK_MIN", "10"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+        ]);
+        assert_eq!(offset.unwrap(), Shard { index: 2, count: 5 });
+        let k8s = env(&[("JOB_COMPLETION_INDEX", "0"), ("MPHRL_SHARD_COUNT", "2")]);
+        assert_eq!(k8s.unwrap(), Shard { index: 0, count: 2 });
+        for (vars, message) in [
+            (&[][..], "neither SLURM_ARRAY_TASK_ID"),
+            (
+                &[("JOB_COMPLETION_INDEX", "1")][..],
+                "MPHRL_SHARD_COUNT is not",
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "4"),
+                    ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ][..],
+                "part 4 of 4",
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "x"),
+                    ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ][..],
+                "SLURM_ARRAY_TASK_ID=x",
+            ),
+        ] {
+            let e = env(vars).unwrap_err().to_string();
+            assert!(
+                e.starts_with("--shard auto: ") && e.contains(message),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_slurm_script_is_an_array_that_requeues_and_forwards_signals() {
+        let args: Vec<String> = ["quickstart", "--seeds", "0..3", "--shard", "auto"]
+            .map(String::from)
+            .to_vec();
+        let script = slurm_script(Path::new("/opt/mphrl"), Path::new("/my runs"), &args, 3);
+        for line in [
+            "#SBATCH --array=0-2",
+            "#SBATCH --requeue",
+            "#SBATCH --signal=B:USR1@90",
+            "#SBATCH --chdir='/my runs'",
+            "/opt/mphrl sweep quickstart --seeds 0..3 --shard auto &",
+            "if [ \"$status\" -eq 75 ]; then",
+        ] {
+            assert!(
+                script.lines().any(|l| l == line),
+                "{line} missing:\n{script}"
+            );
+        }
+    }
+
+    #[test]
     fn commands_quote_what_the_shell_would_split() {
         let args = vec!["train".to_string(), "my runs/a b".into(), "it's".into()];
         assert_eq!(
@@ -489,7 +714,8 @@ mod tests {
         assert_eq!(
             runs[0].train_args(&SweepOptions {
                 max_steps: Some(100),
-                threads: Some(2)
+                threads: Some(2),
+                no_tensorboard: true,
             }),
             [
                 "train",
@@ -503,7 +729,8 @@ mod tests {
                 "--max-steps",
                 "100",
                 "--threads",
-                "2"
+                "2",
+                "--no-tensorboard"
             ]
         );
         let e = plan(&["no-such-preset".into()], &[0], Path::new("out")).unwrap_err();
