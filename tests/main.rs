@@ -17,5 +17,7 @@ mod pick_place;
 mod render;
 mod report;
 mod robot;
+mod signals;
 mod soft_limits;
+mod tensorboard;
 mod vendor;
