@@ -899,10 +899,10 @@ fn sweep(
         }
         args.extend(["--shard".into(), "auto".into()]);
         let workdir = std::env::current_dir().context("cannot read the current directory")?;
-        write_atomic(
-            file,
-            sweep::slurm_script(&exe, &workdir, &args, runs.len()).as_bytes(),
-        )?;
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
+        let script = sweep::slurm_script(&exe, &workdir, out, &args, runs.len());
+        write_atomic(file, script.as_bytes())?;
         say!(
             "wrote {}: a job array of {} task(s), one run each; submit it with: sbatch {}",
             file.display(),

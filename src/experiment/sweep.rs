@@ -525,16 +525,25 @@ fn run_one(
 
 /// The sbatch script of a sweep on a Slurm cluster: one array task per run (`runs` of
 /// them), each `program sweep WHAT... --seeds SEEDS --out OUT --shard auto` in `workdir`
-/// (`sweep_args` are the words after `sweep`, with `--shard auto` among them). `--requeue`
+/// (`sweep_args` are the words after `sweep`, with `--shard auto` among them), its output
+/// appended to `out/slurm-JOB_TASK.out` (`out` relative to `workdir`, and existing before
+/// the job starts: Slurm does not create it). `--requeue`
 /// puts a preempted task back in the queue, `--signal=B:USR1@90` warns the script 90 s
 /// before the time limit; the script forwards that (and a SIGTERM) to the sweep, which
 /// stops its run resumably, and requeues its task when the sweep exits with
 /// [`EXIT_STOPPED`], so a run longer than the time limit continues in the next slot.
-pub fn slurm_script(program: &Path, workdir: &Path, sweep_args: &[String], runs: usize) -> String {
+pub fn slurm_script(
+    program: &Path,
+    workdir: &Path,
+    out: &Path,
+    sweep_args: &[String],
+    runs: usize,
+) -> String {
     let mut args = vec!["sweep".to_string()];
     args.extend_from_slice(sweep_args);
     let command = shell_command(program, &args);
     let workdir = shell_command(workdir, &[]);
+    let output = shell_command(&out.join("slurm-%A_%a.out"), &[]);
     format!(
         r#"#!/bin/bash
 # Written by `mphrl sweep ... --slurm`: `sbatch` this file. One array task per run; each
@@ -546,7 +555,7 @@ pub fn slurm_script(program: &Path, workdir: &Path, sweep_args: &[String], runs:
 #SBATCH --requeue
 #SBATCH --signal=B:USR1@90
 #SBATCH --open-mode=append
-#SBATCH --output=slurm-%A_%a.out
+#SBATCH --output={output}
 #SBATCH --chdir={workdir}
 
 # Slurm signals this script; the sweep stops its run after the iteration in progress.
@@ -682,12 +691,19 @@ mod tests {
         let args: Vec<String> = ["quickstart", "--seeds", "0..3", "--shard", "auto"]
             .map(String::from)
             .to_vec();
-        let script = slurm_script(Path::new("/opt/mphrl"), Path::new("/my runs"), &args, 3);
+        let script = slurm_script(
+            Path::new("/opt/mphrl"),
+            Path::new("/my runs"),
+            Path::new("runs"),
+            &args,
+            3,
+        );
         for line in [
             "#SBATCH --array=0-2",
             "#SBATCH --requeue",
             "#SBATCH --signal=B:USR1@90",
             "#SBATCH --chdir='/my runs'",
+            "#SBATCH --output=runs/slurm-%A_%a.out",
             "/opt/mphrl sweep quickstart --seeds 0..3 --shard auto &",
             "if [ \"$status\" -eq 75 ]; then",
         ] {
