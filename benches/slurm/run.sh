@@ -5,7 +5,9 @@
 #  2. writes the sweep's job array with `mphrl sweep ... --slurm` and submits it;
 #  3. once array task 1 has checkpointed a few iterations, preempts it (`scontrol requeue`):
 #     Slurm signals the task, its run stops after the iteration in progress and exits 75,
-#     and the task goes back to the queue and resumes the run from its checkpoint;
+#     and the task goes back to the queue and resumes the run from its checkpoint; task 2
+#     gets its time-limit warning (`scancel --batch --signal=USR1`, what
+#     `--signal=B:USR1@90` sends), stops the same way and requeues itself;
 #  4. waits for every task, then runs the same sweep directly (no Slurm) and checks that
 #     every run's checkpoint, tasks.csv and metrics.csv (but its wall-clock steps/s column)
 #     are byte-identical;
@@ -21,6 +23,7 @@ PROFILE=${MPHRL_PROFILE:-release}
 SEEDS=0..3
 STEPS=163840 # 40 iterations of 4096 steps per run
 PRESET=point-l-maze-mphrl
+exec > >(tee "$CRATE/benches/slurm/output.txt") 2>&1
 
 log() { echo "[$(date -u +%H:%M:%S)] $*"; }
 
@@ -101,22 +104,34 @@ grep '^#SBATCH' "$WORK/sweep.sbatch"
 JOB=$(sbatch --parsable "$WORK/sweep.sbatch")
 log "submitted job array $JOB"
 
-TARGET=$OUT/$PRESET/seed-1
 rows() { if [ -f "$1/metrics.csv" ]; then echo $(($(wc -l <"$1/metrics.csv") - 1)); else echo 0; fi; }
-until [ "$(rows "$TARGET")" -ge 5 ]; do sleep 0.2; done
-log "task ${JOB}_1 at $(rows "$TARGET") iterations: preempting it (scontrol requeue ${JOB}_1)"
+wait_rows() { until [ "$(rows "$1")" -ge 5 ]; do sleep 0.2; done; }
+# Waits until array task $1 is back in the queue (PENDING), and says how far its run got.
+wait_requeued() {
+    for _ in $(seq 600); do
+        if [ "$(squeue -h -j "${JOB}_$1" -o %T 2>/dev/null || true)" = PENDING ]; then
+            log "task ${JOB}_$1 requeued (PENDING, $(squeue -h -j "${JOB}_$1" -o %r)) with" \
+                "$(rows "$OUT/$PRESET/seed-$1") iterations checkpointed"
+            return
+        fi
+        sleep 0.2
+    done
+    log "task ${JOB}_$1 was not requeued"
+    exit 1
+}
+# Task 1: a preemption (Slurm signals every process of the task with SIGTERM and requeues
+# it, --requeue). Task 2: the warning before a time limit (--signal=B:USR1@90 sends USR1 to
+# the batch script alone, which forwards it to the sweep, which forwards it to the run; the
+# script then requeues its task itself).
+wait_rows "$OUT/$PRESET/seed-1"
+log "task ${JOB}_1 at $(rows "$OUT/$PRESET/seed-1") iterations: preempting it (scontrol requeue ${JOB}_1)"
 scontrol requeue "${JOB}_1"
-BEFORE=0
-for _ in $(seq 600); do
-    state=$(squeue -h -j "${JOB}_1" -o %T 2>/dev/null || true)
-    if [ "$state" = PENDING ]; then
-        BEFORE=$(rows "$TARGET")
-        log "task ${JOB}_1 requeued (PENDING) with $BEFORE iterations checkpointed"
-        break
-    fi
-    sleep 0.2
-done
-[ "$BEFORE" -gt 0 ] || { log "task ${JOB}_1 was not requeued"; exit 1; }
+wait_rows "$OUT/$PRESET/seed-2"
+log "task ${JOB}_2 at $(rows "$OUT/$PRESET/seed-2") iterations: its time-limit warning" \
+    "(scancel --batch --signal=USR1 ${JOB}_2)"
+scancel --batch --signal=USR1 "${JOB}_2"
+wait_requeued 1
+wait_requeued 2
 
 for _ in $(seq 1800); do
     if [ -z "$(squeue -h -j "$JOB" 2>/dev/null)" ]; then break; fi
@@ -128,9 +143,16 @@ for f in "$OUT"/slurm-*.out; do
     echo "--- $(basename "$f")"
     grep -v '^$' "$f" | grep -v INFO || true
 done
-echo "--- $PRESET/seed-1/train.log (the preempted run)"
-grep -E '^\$|SIGUSR1|SIGTERM|stopped|done|training' "$TARGET/train.log"
-grep -q 'SIGUSR1\|SIGTERM' "$TARGET/train.log" || { log "the run saw no signal"; exit 1; }
+for task in 1 2; do
+    echo "--- $PRESET/seed-$task/train.log"
+    grep -E '^\$|SIGUSR1|SIGTERM|stopped|done|training' "$OUT/$PRESET/seed-$task/train.log"
+done
+grep -q 'SIGTERM' "$OUT/$PRESET/seed-1/train.log" || { log "run 1 saw no SIGTERM"; exit 1; }
+grep -q 'SIGUSR1' "$OUT/$PRESET/seed-2/train.log" || { log "run 2 saw no SIGUSR1"; exit 1; }
+if grep -q 'stopped by a signal' "$OUT/slurm-${JOB}_0.out"; then
+    log "task 0 was stopped too"
+    exit 1
+fi
 
 log "running the same sweep directly"
 DIRECT=$WORK/direct-runs

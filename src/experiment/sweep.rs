@@ -571,8 +571,9 @@ while kill -0 "$pid" 2>/dev/null; do
 done
 # {stopped}: stopped by a signal, resumable. A preemption requeues the task already
 # (--requeue); before a time limit, the task requeues itself.
+# (This task only: the array's own job id would requeue every task.)
 if [ "$status" -eq {stopped} ]; then
-    scontrol requeue "$SLURM_JOB_ID" 2>/dev/null || true
+    scontrol requeue "${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}" 2>/dev/null || true
 fi
 exit "$status"
 "#,
@@ -706,6 +707,7 @@ mod tests {
             "#SBATCH --output=runs/slurm-%A_%a.out",
             "/opt/mphrl sweep quickstart --seeds 0..3 --shard auto &",
             "if [ \"$status\" -eq 75 ]; then",
+            "    scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\" 2>/dev/null || true",
         ] {
             assert!(
                 script.lines().any(|l| l == line),

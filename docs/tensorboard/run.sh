@@ -1,0 +1,102 @@
+#!/bin/bash
+# The README's TensorBoard screenshot, from a real run in the real TensorBoard:
+#  1. installs TensorBoard from PyPI in a venv under $WORK and Debian's chromium if missing;
+#  2. trains `quickstart` (the point-mass 10-Maze), stops it with SIGTERM midway (exit 75)
+#     and resumes it to the end;
+#  3. starts TensorBoard on 127.0.0.1 and checks through its HTTP API (the Rust data server
+#     it loads by default) and its Python loader that every scalar has each step once and
+#     the values of metrics.csv;
+#  4. takes a screenshot of the dashboard with headless chromium: docs/tensorboard.png.
+# Output: docs/tensorboard/output.txt. MPHRL_PROFILE=quick builds with the quick profile.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+CRATE=$(pwd)
+WORK=${WORK:-/tmp/mphrl-tensorboard}
+PROFILE=${MPHRL_PROFILE:-release}
+PORT=${PORT:-16006}
+log() { echo "[$(date -u +%H:%M:%S)] $*"; }
+
+mkdir -p "$WORK"
+if [ ! -x "$WORK/venv/bin/tensorboard" ]; then
+    log "installing tensorboard in $WORK/venv"
+    python3 -m venv "$WORK/venv"
+    "$WORK/venv/bin/pip" install -q tensorboard
+fi
+if ! command -v chromium >/dev/null; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+fi
+PY=$WORK/venv/bin/python
+log "$("$PY" -m pip list 2>/dev/null | grep -i '^tensorboard ' | tr -s ' ')," \
+    "$("$PY" -m pip list 2>/dev/null | grep -i '^tensorboard-data-server' | tr -s ' ')," \
+    "$(chromium --version)"
+
+cargo build -q --profile "$PROFILE"
+BIN=$CRATE/target/$PROFILE/mphrl
+RUNS=$WORK/runs
+RUN=$RUNS/quickstart/seed-0
+rm -rf "$RUNS"
+rows() { if [ -f "$RUN/metrics.csv" ]; then echo $(($(wc -l <"$RUN/metrics.csv") - 1)); else echo 0; fi; }
+
+log "training quickstart; SIGTERM after 100 iterations"
+"$BIN" train quickstart --out "$RUN" --quiet 2>/dev/null &
+pid=$!
+until [ "$(rows)" -ge 100 ]; do sleep 0.2; done
+kill -TERM "$pid"
+status=0
+wait "$pid" || status=$?
+log "stopped with exit status $status at $(rows) iterations"
+[ "$status" -eq 75 ]
+log "resuming"
+"$BIN" train quickstart --out "$RUN" --quiet --resume 2>/dev/null | tail -12
+ls "$RUN" | grep tfevents
+
+"$WORK/venv/bin/tensorboard" --logdir "$RUNS" --host 127.0.0.1 --port "$PORT" \
+    >"$WORK/tensorboard.log" 2>&1 &
+tb=$!
+trap 'kill "$tb" 2>/dev/null || true' EXIT
+URL=http://127.0.0.1:$PORT
+for _ in $(seq 120); do
+    if curl -sf "$URL/data/runs" | grep -q quickstart; then break; fi
+    sleep 1
+done
+log "TensorBoard serves runs $(curl -sf "$URL/data/runs")"
+
+"$PY" - "$URL" "$RUN" <<'EOF'
+import csv, json, sys, urllib.parse, urllib.request
+from tensorboard.backend.event_processing import event_accumulator as ea
+
+url, run_dir = sys.argv[1], sys.argv[2]
+rows = list(csv.DictReader(open(f"{run_dir}/metrics.csv")))
+acc = ea.EventAccumulator(run_dir, size_guidance={ea.SCALARS: 0, ea.TENSORS: 0})
+acc.Reload()
+for column, tag in [
+    ("mean_return", "charts/episodic_return"),
+    ("moving_success_rate", "mphrl/moving_success"),
+    ("gating_accuracy", "mphrl/gating_accuracy"),
+    ("approx_kl", "losses/approx_kl"),
+    ("steps_per_second", "charts/SPS"),
+]:
+    want = [(int(r["timesteps"]), float(r[column])) for r in rows
+            if r[column] not in ("", "NaN") and float(r[column]) == float(r[column])]
+    query = urllib.parse.urlencode({"run": "quickstart/seed-0", "tag": tag})
+    served = json.load(urllib.request.urlopen(f"{url}/data/plugin/scalars/scalars?{query}"))
+    steps = [s for _, s, _ in served]
+    assert len(steps) == len(set(steps)), f"{tag}: a step shown twice"
+    assert steps == [s for s, _ in want], f"{tag}: steps differ from metrics.csv"
+    for (_, _, v), (_, x) in zip(served, want):
+        assert abs(v - x) <= 1e-6 * max(1.0, abs(x)), (tag, v, x)
+    legacy = [e.step for e in acc.Scalars(tag)]
+    assert legacy == steps, f"{tag}: the Python loader differs"
+    print(f"{tag}: {len(steps)} points, each step once, equal to metrics.csv's {column}")
+tasks = sorted(t for t in acc.Tags()["scalars"] if t.startswith("tasks/"))
+print("per-task tags:", ", ".join(tasks))
+print("text summaries:", [(e.step, len(e.tensor_proto.string_val[0])) for e in acc.Tensors("config")])
+EOF
+
+log "screenshot"
+QUERY="?smoothing=0&tagFilter=$(printf %s 'episodic_return|moving_success|gating_accuracy|approx_kl|tasks_solved' | "$PY" -c 'import sys, urllib.parse; print(urllib.parse.quote(sys.stdin.read()))')"
+chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1500,1000 \
+    --virtual-time-budget=20000 --screenshot="$CRATE/docs/tensorboard.png" \
+    "$URL/$QUERY#timeseries" 2>/dev/null
+log "wrote docs/tensorboard.png"
