@@ -6,7 +6,7 @@
 #  3. starts TensorBoard on 127.0.0.1 and checks through its HTTP API (the Rust data server
 #     it loads by default) and its Python loader that every scalar has each step once and
 #     the values of metrics.csv;
-#  4. takes a screenshot of the dashboard with headless chromium: docs/tensorboard.png.
+#  4. takes a screenshot of its Scalars dashboard with headless chromium: docs/tensorboard.png.
 # Output: docs/tensorboard/output.txt. MPHRL_PROFILE=quick builds with the quick profile.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -15,6 +15,7 @@ WORK=${WORK:-/tmp/mphrl-tensorboard}
 PROFILE=${MPHRL_PROFILE:-release}
 PORT=${PORT:-16006}
 log() { echo "[$(date -u +%H:%M:%S)] $*"; }
+exec > >(tee "$CRATE/docs/tensorboard/output.txt") 2>&1
 
 mkdir -p "$WORK"
 if [ ! -x "$WORK/venv/bin/tensorboard" ]; then
@@ -94,9 +95,12 @@ print("per-task tags:", ", ".join(tasks))
 print("text summaries:", [(e.step, len(e.tensor_proto.string_val[0])) for e in acc.Tensors("config")])
 EOF
 
-log "screenshot"
-QUERY="?smoothing=0&tagFilter=$(printf %s 'episodic_return|moving_success|gating_accuracy|approx_kl|tasks_solved' | "$PY" -c 'import sys, urllib.parse; print(urllib.parse.quote(sys.stdin.read()))')"
-chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1500,1000 \
-    --virtual-time-budget=20000 --screenshot="$CRATE/docs/tensorboard.png" \
-    "$URL/$QUERY#timeseries" 2>/dev/null
+log "screenshot of the Scalars dashboard"
+# (The Time Series dashboard draws its cards only once they are scrolled into view, which a
+# headless screenshot never does.)
+FILTER='episodic_return|mphrl/moving_success|gating_accuracy|approx_kl|tasks_solved'
+FILTER=$("$PY" -c 'import sys, urllib.parse; print(urllib.parse.quote(sys.argv[1], safe=""))' "$FILTER")
+chromium --headless --no-sandbox --hide-scrollbars --window-size=1500,1000 \
+    --virtual-time-budget=30000 --screenshot="$CRATE/docs/tensorboard.png" \
+    "$URL/#scalars&tagFilter=$FILTER&_smoothingWeight=0" 2>/dev/null
 log "wrote docs/tensorboard.png"
