@@ -384,7 +384,7 @@ impl Run {
             events: None,
             _lock: lock,
         };
-        // Events of an earlier start that never reached its first checkpoint.
+        // Event files of an earlier start that never reached its first checkpoint.
         tensorboard::keep_through(dir, 0)?;
         run.write_metrics_header()?;
         run.write_tasks()?;
@@ -707,7 +707,8 @@ impl Run {
     /// Starts this session's event file with the configuration as a text summary (at the
     /// step the session starts from).
     fn open_events(&mut self) -> Result<(), RunError> {
-        let mut events = EventWriter::create(&self.dir, self.state.iteration)?;
+        let s = &self.state;
+        let mut events = EventWriter::create(&self.dir, s.iteration, s.total_timesteps)?;
         // Indented: a code block in the text plugin's Markdown.
         let text: String = self
             .config

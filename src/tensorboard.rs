@@ -10,10 +10,14 @@
 //! `tensor` (8).
 //!
 //! A run writes one file per session (a start, or a resume) named after the iteration it
-//! started from, so the files sort in the order they were written. On a resume the older
+//! started from and the time, so the files sort in the order they were written and no
+//! session reuses another's name (a TensorBoard that is watching keeps reading the file it
+//! knows under a name, and would miss a new one written under it). On a resume the older
 //! files are cut back to the checkpoint's step ([`keep_through`]), as `metrics.csv` is, so
-//! TensorBoard never sees a step twice. Which column of `metrics.csv` becomes which tag:
-//! [`metric_tag`].
+//! a TensorBoard started later never sees a step twice; the new file begins with a
+//! `SessionLog` START event (field 7) one step after the checkpoint, which makes a
+//! TensorBoard that watched the old rows drop those it read after the checkpoint. Which
+//! column of `metrics.csv` becomes which tag: [`metric_tag`].
 
 use std::fs::File;
 use std::io::Write;
@@ -81,6 +85,9 @@ pub fn task_tag(index: usize, name: &str) -> String {
 pub enum Payload {
     /// The file's first event: its format version (`brain.Event:2`).
     FileVersion(String),
+    /// A session's start (`SessionLog` START): TensorBoard drops the points it holds at
+    /// this step and after.
+    SessionStart,
     /// Scalar summaries: (tag, value).
     Scalars(Vec<(String, f32)>),
     /// A text summary (Markdown) under a tag.
@@ -113,6 +120,8 @@ impl Event {
         varint(&mut out, self.step as u64);
         match &self.payload {
             Payload::FileVersion(v) => bytes_field(&mut out, 3, v.as_bytes()),
+            // SessionLog.status (1) = START (1).
+            Payload::SessionStart => bytes_field(&mut out, 7, &[1 << 3, 1]),
             Payload::Scalars(values) => {
                 let mut summary = Vec::new();
                 for (tag, value) in values {
@@ -162,6 +171,13 @@ impl Event {
                     event.payload = Payload::FileVersion(v.to_string());
                 }
                 (5, Value::Bytes(b)) => event.payload = decode_summary(b)?,
+                (7, Value::Bytes(b)) => {
+                    let start = Fields(b).any(|f| matches!(f, Ok((1, Value::Varint(1)))));
+                    if !start {
+                        return Err("a session log other than START");
+                    }
+                    event.payload = Payload::SessionStart;
+                }
                 _ => {}
             }
         }
@@ -379,25 +395,32 @@ pub fn event_files(dir: &Path) -> Result<Vec<PathBuf>, EventFileError> {
     Ok(files)
 }
 
-/// The bytes of the event file at `path` without the events after `step` (and without a
-/// torn or corrupt tail): what a run's event file holds as of its checkpoint at `step`.
+/// The bytes of the event file at `path` as of a checkpoint at `step`: without the events
+/// after `step`, the text summaries at `step` (the configuration of a session that started
+/// there, which the next session writes again) and a torn or corrupt tail.
 pub fn through(path: &Path, step: u64) -> Result<Vec<u8>, EventFileError> {
     let bytes = std::fs::read(path).map_err(|e| error(path, e))?;
     let (found, _) = records(&bytes);
+    let step = step as i64;
     Ok(found
         .into_iter()
-        .filter(|(_, e)| e.step <= step as i64)
+        .filter(|(_, e)| match e.payload {
+            Payload::Text { .. } => e.step < step,
+            _ => e.step <= step,
+        })
         .flat_map(|(raw, _)| raw.iter().copied())
         .collect())
 }
 
-/// Cuts every event file mphrl wrote in `dir` back to the events up to `step` (each file
-/// rewritten atomically, and only if it changes): a run resumed from its checkpoint at
-/// `step` then writes the steps after it once.
+/// Cuts every event file mphrl wrote in `dir` back to a checkpoint at `step` ([`through`];
+/// each file rewritten atomically if it changes): a run resumed from that checkpoint then
+/// writes the steps after it once. A file left with its file version alone stays, because
+/// a TensorBoard that is watching may be reading it (and moves on to the next file when it
+/// reaches its end; a removed file would stop it).
 pub fn keep_through(dir: &Path, step: u64) -> Result<(), EventFileError> {
     for path in event_files(dir)? {
-        let kept = through(&path, step)?;
         let size = std::fs::metadata(&path).map_err(|e| error(&path, e))?.len();
+        let kept = through(&path, step)?;
         if kept.len() as u64 != size {
             crate::io::write_atomic(&path, &kept).map_err(|e| error(&path, e))?;
         }
@@ -412,13 +435,21 @@ pub struct EventWriter {
 }
 
 impl EventWriter {
-    /// Creates (or replaces) the event file in `dir` of the session that starts after
-    /// `iteration` iterations of the run, and writes its file-version event.
-    pub fn create(dir: &Path, iteration: u64) -> Result<Self, EventFileError> {
-        let path = dir.join(format!("{FILE_PREFIX}{iteration:010}{FILE_SUFFIX}"));
-        let file = File::create(&path).map_err(|e| error(&path, e))?;
+    /// Creates the event file in `dir` of the session that starts after `iteration`
+    /// iterations of the run, at `step` (its timesteps), and writes its file version and,
+    /// for a resume (`iteration` > 0), its session start one step after `step`.
+    pub fn create(dir: &Path, iteration: u64, step: u64) -> Result<Self, EventFileError> {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let name = format!("{FILE_PREFIX}{iteration:010}.{nanos}{FILE_SUFFIX}");
+        let path = dir.join(name);
+        let file = File::create_new(&path).map_err(|e| error(&path, e))?;
         let mut w = Self { file, path };
         w.write(0, Payload::FileVersion("brain.Event:2".into()))?;
+        if iteration > 0 {
+            w.write(step + 1, Payload::SessionStart)?;
+        }
         Ok(w)
     }
 
@@ -469,6 +500,11 @@ mod tests {
                 payload: Payload::Scalars(vec![("charts/SPS".into(), 1234.5), ("a".into(), -0.0)]),
             },
             Event {
+                wall_time: 1.65e9,
+                step: 8193,
+                payload: Payload::SessionStart,
+            },
+            Event {
                 wall_time: 1.7e9,
                 step: 1 << 40,
                 payload: Payload::Text {
@@ -485,7 +521,7 @@ mod tests {
         let whole = bytes.len();
         bytes.truncate(whole - 3);
         let (found, problem) = records(&bytes);
-        assert_eq!(found.len(), 2);
+        assert_eq!(found.len(), 3);
         assert_eq!(problem, Some("a torn record"));
         let mut flipped: Vec<u8> = events.iter().flat_map(|e| record(&e.encode())).collect();
         let last = flipped.len() - 6;

@@ -96,6 +96,15 @@ fn events_hold_the_metrics_and_a_resume_writes_no_step_twice() {
     let resumed = scalars(&dir);
     assert_eq!(resumed, expected(&dir));
     assert_eq!(resumed.keys().filter(|(t, _)| t == "charts/SPS").count(), 5);
+    // The new session's file (its own name) opens with a session start one step after the
+    // checkpoint, which makes a watching TensorBoard drop what it read after it.
+    let files = event_files(&dir).unwrap();
+    assert_eq!(files.len(), 3, "{files:?}");
+    let opening = read_events(&files[2]).unwrap();
+    assert_eq!(
+        (opening[1].step, &opening[1].payload),
+        (12289, &Payload::SessionStart)
+    );
     for tag in [
         "charts/episodic_return",
         "charts/SPS",

@@ -6,7 +6,9 @@
 #  3. starts TensorBoard on 127.0.0.1 and checks through its HTTP API (the Rust data server
 #     it loads by default) and its Python loader that every scalar has each step once and
 #     the values of metrics.csv;
-#  4. takes a screenshot of its Scalars dashboard with headless chromium: docs/tensorboard.png.
+#  4. takes a screenshot of its Scalars dashboard with headless chromium: docs/tensorboard.png;
+#  5. checks that a TensorBoard watching a run across a resume from an older checkpoint
+#     shows each step once, with both of TensorBoard's loaders.
 # Output: docs/tensorboard/output.txt. MPHRL_PROFILE=quick builds with the quick profile.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -104,3 +106,36 @@ chromium --headless --no-sandbox --hide-scrollbars --window-size=1500,1000 \
     --virtual-time-budget=30000 --screenshot="$CRATE/docs/tensorboard.png" \
     "$URL/#scalars&tagFilter=$FILTER&_smoothingWeight=0" 2>/dev/null
 log "wrote docs/tensorboard.png"
+
+# 5. A TensorBoard that watches a run across a resume from a checkpoint older than the last
+# rows (a kill between an iteration's metrics and its checkpoint), with the default loader
+# and with the Python one (--load_fast=false): each shows every step once, with the values
+# of the redone iteration.
+LIVE=$WORK/live
+rm -rf "$LIVE"
+"$BIN" train point-l-maze-mphrl --out "$LIVE/run" --max-steps 12288 --quiet >/dev/null 2>&1
+"$WORK/venv/bin/tensorboard" --logdir "$LIVE" --host 127.0.0.1 --port $((PORT + 1)) \
+    --reload_interval 1 >"$WORK/live-fast.log" 2>&1 &
+fast=$!
+"$WORK/venv/bin/tensorboard" --logdir "$LIVE" --host 127.0.0.1 --port $((PORT + 2)) \
+    --reload_interval 1 --load_fast=false >"$WORK/live-legacy.log" 2>&1 &
+legacy=$!
+trap 'kill "$tb" "$fast" "$legacy" 2>/dev/null || true' EXIT
+sleep 10
+cp "$LIVE/run/checkpoint.bin" "$LIVE/checkpoint-3.bin"
+"$BIN" train point-l-maze-mphrl --out "$LIVE/run" --max-steps 16384 --quiet --resume >/dev/null 2>&1
+sleep 6
+cp "$LIVE/checkpoint-3.bin" "$LIVE/run/checkpoint.bin"
+"$BIN" train point-l-maze-mphrl --out "$LIVE/run" --max-steps 20480 --quiet --resume >/dev/null 2>&1
+sleep 20
+"$PY" - "$LIVE/run" $((PORT + 1)) $((PORT + 2)) <<'EOF'
+import csv, json, sys, urllib.request
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/metrics.csv")))
+want = [(int(r["timesteps"]), float(r["steps_per_second"])) for r in rows]
+for port, name in zip(sys.argv[2:], ["default (Rust data server)", "--load_fast=false"]):
+    url = f"http://127.0.0.1:{port}/data/plugin/scalars/scalars?run=run&tag=charts%2FSPS"
+    shown = [(s, round(v, 1)) for _, s, v in json.load(urllib.request.urlopen(url))]
+    assert shown == want, (name, shown, want)
+    print(f"live TensorBoard, {name}: charts/SPS at steps {[s for s, _ in shown]}, "
+          "each once, the redone iteration's values")
+EOF
