@@ -596,6 +596,79 @@ fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
 }
 
 #[test]
+fn sweep_shards_from_a_job_arrays_environment_and_writes_a_slurm_array() {
+    let list = |env: &[(&str, &str)]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_mphrl"));
+        c.args([
+            "sweep",
+            "point-l-maze-mphrl",
+            "point-l-maze-ppo",
+            "--seeds",
+            "0..2",
+        ])
+        .args(["--out", "grid", "--list", "--shard"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX");
+        c.envs(env.iter().copied());
+        c.output().unwrap()
+    };
+    let all = stdout(&list(&[
+        ("SLURM_ARRAY_TASK_ID", "0"),
+        ("SLURM_ARRAY_TASK_COUNT", "1"),
+    ]));
+    let all: Vec<&str> = all.lines().collect();
+    assert_eq!(all.len(), 4, "{all:?}");
+    let slurm = stdout(&list(&[
+        ("SLURM_ARRAY_TASK_ID", "3"),
+        ("SLURM_ARRAY_TASK_COUNT", "4"),
+    ]));
+    assert_eq!(slurm.lines().collect::<Vec<_>>(), [all[3]]);
+    let k8s = stdout(&list(&[
+        ("JOB_COMPLETION_INDEX", "1"),
+        ("MPHRL_SHARD_COUNT", "2"),
+    ]));
+    assert_eq!(k8s.lines().collect::<Vec<_>>(), [all[1], all[3]]);
+    let err = stderr(&list(&[]));
+    assert!(
+        err.contains("--shard auto: neither SLURM_ARRAY_TASK_ID"),
+        "{err}"
+    );
+    let err = stderr(&list(&[("JOB_COMPLETION_INDEX", "1")]));
+    assert!(err.contains("MPHRL_SHARD_COUNT"), "{err}");
+
+    let out = scratch("slurm-grid");
+    let script = scratch("sweep.sbatch");
+    let printed = stdout(&mphrl(&[
+        "sweep",
+        "point-l-maze-mphrl",
+        "point-l-maze-ppo",
+        "--seeds",
+        "0..2",
+        "--max-steps",
+        "8192",
+        "--out",
+        out.to_str().unwrap(),
+        "--slurm",
+        script.to_str().unwrap(),
+    ]));
+    assert!(printed.contains("a job array of 4 task(s)"), "{printed}");
+    assert!(
+        out.is_dir(),
+        "the output directory exists before the job starts"
+    );
+    let text = std::fs::read_to_string(&script).unwrap();
+    let command = format!(
+        "{} sweep point-l-maze-mphrl point-l-maze-ppo --seeds 0..2 --out {} --max-steps 8192 --shard auto &",
+        exe(),
+        out.display()
+    );
+    for line in ["#SBATCH --array=0-3", "#SBATCH --requeue", &command] {
+        assert!(text.lines().any(|l| l == line), "{line} missing:\n{text}");
+    }
+}
+
+#[test]
 fn sweep_runs_resumes_skips_and_reports() {
     let root = scratch("sweep");
     let _ = std::fs::remove_dir_all(&root);

@@ -141,7 +141,7 @@ fn a_signalled_run_stops_resumably_and_resumes_bit_identically() {
 
 #[test]
 fn a_second_signal_stops_at_once() {
-    // Iterations of 40 × 4096 steps (seconds each), so the second signal comes mid-iteration.
+    // Iterations of 80 × 4096 steps (seconds each), so the second signal comes mid-iteration.
     let config = scratch("long-iterations.toml");
     let preset = mphrl()
         .args(["presets", "--show", "point-l-maze-mphrl"])
@@ -151,7 +151,7 @@ fn a_second_signal_stops_at_once() {
     assert!(text.contains("steps_per_actor = 256\n"));
     std::fs::write(
         &config,
-        text.replace("steps_per_actor = 256\n", "steps_per_actor = 10240\n"),
+        text.replace("steps_per_actor = 256\n", "steps_per_actor = 20480\n"),
     )
     .unwrap();
     let dir = scratch("second");
