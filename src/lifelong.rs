@@ -735,10 +735,10 @@ impl Run {
         r: &IterationRecord,
         row: &[String],
     ) -> Result<(), RunError> {
+        let header = self.metrics_header();
         let Some(events) = &mut self.events else {
             return Ok(());
         };
-        let header = metrics_header(self.config.env.reward_terms());
         let mut scalars: Vec<(String, f32)> = header
             .split(',')
             .zip(row)
