@@ -3,8 +3,9 @@
 //! the iteration in progress, once its checkpoint is written; the process then exits with
 //! [`EXIT_STOPPED`]. A second signal stops it at once, with 128 + the signal's number, as a
 //! shell reports a killed process: the checkpoints are written atomically, so what was
-//! checkpointed is never lost. The handlers replace an inherited "ignore" (a shell starts
-//! background jobs and `nohup` runs with SIGINT ignored), so the signals work there too.
+//! checkpointed is never lost. The handlers replace an inherited "ignore" (a
+//! non-interactive shell starts its background jobs, `nohup ... &` in a script among them,
+//! with SIGINT ignored), so SIGINT stops those runs too.
 
 use std::sync::atomic::{AtomicI32, AtomicUsize, Ordering};
 use std::sync::Arc;
