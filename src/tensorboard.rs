@@ -453,11 +453,6 @@ impl EventWriter {
         Ok(w)
     }
 
-    /// The file's path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Appends one event at `step` carrying `payload`, time-stamped now, in one write.
     pub fn write(&mut self, step: u64, payload: Payload) -> Result<(), EventFileError> {
         let wall_time = std::time::SystemTime::now()
