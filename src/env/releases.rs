@@ -106,6 +106,7 @@ pub struct ReleaseRecorder {
     /// Per drop worked on: its index, the drop, the furthest stage reached and the
     /// closest approach of the grasp site to the drop point (m).
     furthest: Vec<(usize, Drop, Stage, f32)>,
+    completed: Vec<Drop>,
 }
 
 /// What one episode did: its releases, and how far it got with each drop it worked on.
@@ -118,6 +119,10 @@ pub struct EpisodeReleases {
     /// to the drop point, 3 box sizes above the target (the drop stage begins within 1.5
     /// box sizes of it).
     pub furthest: Vec<(Drop, Stage, f32)>,
+    /// The drops it completed, in order, whether or not a release preceded them (a box let
+    /// go high above its target falls out of the drop stage, which counts a failed
+    /// release, and lands on its target from another stage).
+    pub completed: Vec<Drop>,
     /// Whether it finished every drop.
     pub solved: bool,
 }
@@ -187,6 +192,9 @@ impl ReleaseRecorder {
             self.done.push(self.read(env, p));
         }
         let drop = drops[drop_before];
+        if env.drops_done() > drop_before {
+            self.completed.push(drop);
+        }
         if let Some(completed) = step.info.release {
             let target = env.target(drop);
             let release_point = self
@@ -248,6 +256,7 @@ impl ReleaseRecorder {
                 .into_iter()
                 .map(|(_, d, s, a)| (d, s, a))
                 .collect(),
+            completed: self.completed,
             solved,
         }
     }
@@ -294,6 +303,8 @@ struct Row {
     furthest: [usize; 6],
     /// Their closest approaches to the drop point (m).
     approach: Moments,
+    /// Completions of the drop, with or without a release event.
+    done: usize,
 }
 
 /// Releases summed per drop type (box, slot, level), printable as a Markdown table.
@@ -315,6 +326,12 @@ impl ReleaseTable {
             let row = self.rows.entry((d.box_index, d.slot, d.level)).or_default();
             row.furthest[stage.index()] += 1;
             row.approach.add(*approach);
+        }
+        for d in &episode.completed {
+            self.rows
+                .entry((d.box_index, d.slot, d.level))
+                .or_default()
+                .done += 1;
         }
         for r in &episode.releases {
             let d = r.drop;
@@ -343,7 +360,7 @@ impl ReleaseTable {
         }
     }
 
-    /// Attempts and completions of drop type (box, slot, level).
+    /// Release attempts and the completed ones of drop type (box, slot, level).
     pub fn counts(&self, box_index: usize, slot: usize, level: usize) -> (usize, usize) {
         self.rows
             .get(&(box_index, slot, level))
@@ -360,7 +377,7 @@ impl ReleaseTable {
     /// The table: one row per drop type.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| drop (box → slot, level) | episodes at it, by the furthest stage reached | closest approach to the drop point (mm) | release attempts | completed | released at, height above target (mm) | released at, offset across (mm) | not held before | at rest after 0.5 s | where the box is 0.5 s later | completed, then moved off |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+            "| drop (box → slot, level) | episodes at it, by the furthest stage reached | closest approach to the drop point (mm) | drop completed | release attempts | completed | released at, height above target (mm) | released at, offset across (mm) | not held before | at rest after 0.5 s | where the box is 0.5 s later | completed, then moved off |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
         );
         for ((b, slot, level), r) in &self.rows {
             let places: Vec<String> = r.places.iter().map(|(p, n)| format!("{p} {n}")).collect();
@@ -371,10 +388,11 @@ impl ReleaseTable {
                 .map(|(st, n)| format!("{} {n}", st.name()))
                 .collect();
             s += &format!(
-                "| box {b} → slot {slot}, {} | {} | {} | {} | {} ({:.0} %) | {} | {} | {} | {} | {} | {} |\n",
+                "| box {b} → slot {slot}, {} | {} | {} | {} | {} | {} ({:.0} %) | {} | {} | {} | {} | {} | {} |\n",
                 if *level == 0 { "table" } else { "on a box" },
                 furthest.join(", "),
                 r.approach.show(1000.0),
+                r.done,
                 r.attempts,
                 r.completed,
                 100.0 * r.completed as f64 / r.attempts.max(1) as f64,
