@@ -823,6 +823,20 @@ fn learn_primitives(
     Ok(())
 }
 
+/// Whether the agent of the checkpoint at `from` takes `obs` observations and `act` actions,
+/// as the environment it is to act in does.
+fn agent_fits(agent: &mphrl::mphrl::Agent, from: &Path, obs: usize, act: usize) -> Result<()> {
+    if obs != agent.obs_dim || act != agent.act_dim {
+        bail!(
+            "{}: the agent takes {} observations and {} actions, this environment {obs} and {act}",
+            from.display(),
+            agent.obs_dim,
+            agent.act_dim,
+        );
+    }
+    Ok(())
+}
+
 /// `mphrl render`.
 fn render(
     checkpoint: &Path,
@@ -836,17 +850,7 @@ fn render(
     use mphrl::experiment::EnvConfig;
     use mphrl::render::{draw_decomposition, record_episode, write_episode_gif};
     let (config, agent) = mphrl::lifelong::load_checkpoint(checkpoint)?;
-    let fits = |obs: usize, act: usize| -> Result<()> {
-        if obs != agent.obs_dim || act != agent.act_dim {
-            bail!(
-                "{}: the agent takes {} observations and {} actions, this environment {obs} and {act}",
-                checkpoint.display(),
-                agent.obs_dim,
-                agent.act_dim,
-            );
-        }
-        Ok(())
-    };
+    let fits = |obs: usize, act: usize| agent_fits(&agent, checkpoint, obs, act);
     let gif = out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("gif"));
@@ -1328,16 +1332,8 @@ fn releases(
     let table = match &loaded {
         Some((_, agent)) if !expert => {
             use mphrl::env::Env;
-            if agent.obs_dim != env.observation_dim() || agent.act_dim != env.action_dim() {
-                bail!(
-                    "{}: the agent takes {} observations and {} actions, this environment {} and {}",
-                    run.unwrap_or(Path::new("")).display(),
-                    agent.obs_dim,
-                    agent.act_dim,
-                    env.observation_dim(),
-                    env.action_dim()
-                );
-            }
+            let from = run.unwrap_or(Path::new(""));
+            agent_fits(agent, from, env.observation_dim(), env.action_dim())?;
             let acting = agent.acting();
             let mut hand = AgentHand {
                 scratch: acting.scratch(),

@@ -184,13 +184,14 @@ impl ReleaseRecorder {
         for p in &mut self.pending {
             p.steps += 1;
         }
-        let (ready, waiting): (Vec<Pending>, Vec<Pending>) = std::mem::take(&mut self.pending)
-            .into_iter()
-            .partition(|p| p.steps >= AFTERMATH_STEPS);
-        self.pending = waiting;
-        for p in ready {
-            self.done.push(self.read(env, p));
-        }
+        // In order of their outcomes, so the ready ones come first.
+        let ready = self
+            .pending
+            .iter()
+            .take_while(|p| p.steps >= AFTERMATH_STEPS)
+            .count();
+        self.done
+            .extend(self.pending.drain(..ready).map(|p| Self::read(env, p)));
         let drop = drops[drop_before];
         if env.drops_done() > drop_before {
             self.completed.push(drop);
@@ -235,7 +236,7 @@ impl ReleaseRecorder {
         }
     }
 
-    fn read(&self, env: &PickPlace, p: Pending) -> Release {
+    fn read(env: &PickPlace, p: Pending) -> Release {
         Release {
             aftermath: aftermath(env, p.release.drop_index, p.release.drop, p.release.target),
             aftermath_steps: p.steps,
@@ -246,9 +247,8 @@ impl ReleaseRecorder {
     /// What the episode did, `solved` or not; the releases still waiting for their
     /// aftermath read it from `env`'s last state.
     pub fn finish(mut self, env: &PickPlace, solved: bool) -> EpisodeReleases {
-        for p in std::mem::take(&mut self.pending) {
-            self.done.push(self.read(env, p));
-        }
+        self.done
+            .extend(self.pending.drain(..).map(|p| Self::read(env, p)));
         EpisodeReleases {
             releases: self.done,
             furthest: self

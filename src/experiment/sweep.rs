@@ -165,7 +165,7 @@ impl Shard {
             (index, count, "JOB_COMPLETION_INDEX")
         } else {
             return Err(SweepError::ShardEnv {
-                message: "neither SLURM_ARRAY_TASK_ID (a Slurm job array) nor                           JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) is set; give --shard I/N"
+                message: "neither SLURM_ARRAY_TASK_ID (a Slurm job array) nor JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) is set; give --shard I/N"
                     .into(),
             });
         };
