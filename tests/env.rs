@@ -181,6 +181,21 @@ fn vec_env_results_do_not_depend_on_the_thread_count() {
 }
 
 #[test]
+fn a_reseeded_vec_env_runs_as_a_new_one_of_that_seed() {
+    let make = |seed| {
+        let envs = (0..3)
+            .map(|_| PointMaze::new(l_maze(), PointMazeConfig::default()))
+            .collect();
+        VecEnv::new(envs, seed)
+    };
+    let fresh = common::random_action_trace(&mut make(9), 300, 1);
+    let mut used = make(2);
+    common::random_action_trace(&mut used, 120, 4);
+    used.reseed(9);
+    assert_eq!(common::random_action_trace(&mut used, 300, 1), fresh);
+}
+
+#[test]
 fn ant_maze_observation_layout_and_labels() {
     let mut env = AntMaze::new(l_maze(), AntMazeConfig::default());
     let dim = env.observation_dim();

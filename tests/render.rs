@@ -3,10 +3,14 @@
 
 use std::path::PathBuf;
 
-use mphrl::env::{LabelScheme, PointMaze, PointMazeConfig};
+use mphrl::env::{
+    Env, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze, PointMazeConfig,
+};
 use mphrl::maze::Maze;
 use mphrl::mphrl::{Agent, AgentConfig, GatingConfig, GatingMode};
-use mphrl::render::{draw_decomposition, record_episode, write_episode_gif};
+use mphrl::render::{
+    draw_decomposition, maze_frame, pick_place_frame, record_episode, write_episode_gif,
+};
 
 fn d_maze() -> Maze {
     Maze::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("mazes/d-maze.toml")).unwrap()
@@ -93,4 +97,34 @@ fn the_decomposition_picture_and_the_gif_are_valid_files() {
     for f in [png, svg, gif] {
         let _ = std::fs::remove_file(f);
     }
+}
+
+#[test]
+fn frames_in_memory_show_the_bodies_where_they_are() {
+    let maze = d_maze();
+    let mut env = PointMaze::new(maze.clone(), PointMazeConfig::default());
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let a = maze_frame(&maze, &env, "start").unwrap();
+    assert_eq!(a.pixels.len(), (a.width * a.height * 3) as usize);
+    for _ in 0..40 {
+        env.step(&[1.0, 0.0], &mut obs);
+    }
+    let b = maze_frame(&maze, &env, "start").unwrap();
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    // Only the moving point mass changed: a small part of the picture, not none of it.
+    let changed = a
+        .pixels
+        .chunks(3)
+        .zip(b.pixels.chunks(3))
+        .filter(|(p, q)| p != q)
+        .count();
+    let total = (a.width * a.height) as usize;
+    assert!(changed > 20 && changed < total / 20, "{changed} of {total}");
+
+    let arm = PickPlace::new(PickPlaceTask::new(3).unwrap(), PickPlaceConfig::default());
+    let f = pick_place_frame(&arm, "task-3").unwrap();
+    assert_eq!((f.width, f.height), (360, 360));
+    // The boxes are drawn orange.
+    assert!(f.pixels.chunks(3).any(|p| p == [200, 120, 40]));
 }

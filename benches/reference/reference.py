@@ -195,7 +195,7 @@ def versions():
 
     v = {"python": platform.python_version()}
     for pkg in ("mujoco", "gymnasium", "gymnasium-robotics", "dm-control", "numpy",
-                "stable-baselines3", "torch"):
+                "stable-baselines3", "torch", "envpool", "mphrl"):
         try:
             v[pkg] = md.version(pkg)
         except md.PackageNotFoundError:

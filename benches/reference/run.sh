@@ -3,7 +3,9 @@
 # reference.json (in the current directory) for `mphrl bench --reference reference.json`.
 # `run.sh --ppo` also installs torch and Stable-Baselines3 (about 5 GB) for the PPO figures.
 # `run.sh --fidelity` runs fidelity.py instead (the ant in motion, for `mphrl bench --fidelity
-# --mujoco fidelity.json`). Other arguments go to the script (e.g. --window 2 --reps 3).
+# --mujoco fidelity.json`). `run.sh --package` installs the Python package from ../../python
+# (a release build, some minutes) and EnvPool, and runs package.py (the package's env steps/s
+# beside EnvPool's and Gymnasium's ants). Other arguments go to the script (e.g. --window 2 --reps 3).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 req="$here/requirements.txt"
@@ -14,7 +16,14 @@ if [[ "${1:-}" == "--ppo" ]]; then
 elif [[ "${1:-}" == "--fidelity" ]]; then
     script="$here/fidelity.py"
     shift
+elif [[ "${1:-}" == "--package" ]]; then
+    req="$here/requirements-package.txt"
+    script="$here/package.py"
+    shift
 fi
 [[ -x "$here/.venv/bin/python" ]] || python3 -m venv "$here/.venv"
 "$here/.venv/bin/pip" install -q -r "$req"
+if [[ "$script" == "$here/package.py" ]]; then
+    "$here/.venv/bin/pip" install -q "$here/../../python"
+fi
 "$here/.venv/bin/python" "$script" "$@"

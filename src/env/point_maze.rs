@@ -155,6 +155,11 @@ impl PointMaze {
         &self.maze
     }
 
+    /// The configuration.
+    pub fn config(&self) -> &PointMazeConfig {
+        &self.config
+    }
+
     /// Current position (m, world xy).
     pub fn position(&self) -> [f32; 2] {
         self.pos

@@ -149,6 +149,13 @@ impl<E: Env> Actor<E> {
     }
 }
 
+/// Actor `i`'s reset-seed stream of a VecEnv seeded with `seed`: ChaCha8 stream (`seed`, i).
+fn seed_stream(seed: u64, i: usize) -> ChaCha8Rng {
+    let mut seeds = ChaCha8Rng::seed_from_u64(seed);
+    seeds.set_stream(i as u64);
+    seeds
+}
+
 thread_local! {
     /// A pool of one thread, for [`VecEnv::install`] with one thread: rayon work inside
     /// then runs sequentially instead of spreading over the global pool.
@@ -183,11 +190,7 @@ impl<E: Env> VecEnv<E> {
         let actors = envs
             .into_iter()
             .enumerate()
-            .map(|(i, env)| {
-                let mut seeds = ChaCha8Rng::seed_from_u64(seed);
-                seeds.set_stream(i as u64);
-                Actor::new(env, seeds)
-            })
+            .map(|(i, env)| Actor::new(env, seed_stream(seed, i)))
             .collect();
         Self {
             actors,
@@ -267,6 +270,15 @@ impl<E: Env> VecEnv<E> {
     /// Resets every actor (new episode from its seed stream).
     pub fn reset_all(&mut self) {
         self.actors.iter_mut().for_each(Actor::reset);
+    }
+
+    /// Restarts every actor's reset-seed stream as [`VecEnv::new`] with `seed` does, then
+    /// resets every actor: afterwards the VecEnv runs as a new one built with `seed`.
+    pub fn reseed(&mut self, seed: u64) {
+        for (i, a) in self.actors.iter_mut().enumerate() {
+            a.seeds = seed_stream(seed, i);
+            a.reset();
+        }
     }
 
     /// Runs `f(i, actor, state)` for every actor i with its own `state[i]`, in parallel

@@ -157,7 +157,23 @@ impl ArmFrame {
             caption,
         }
     }
+
+    /// Draws the frame on `area` (the stacker's side view).
+    pub fn draw(&self, area: &FrameArea<'_>) -> Result<(), String> {
+        let targets: Vec<[f32; 2]> = self.target.iter().copied().collect();
+        draw_side_view(
+            area,
+            &self.parts,
+            &SideView::STACKER,
+            &targets,
+            BOX_HALF,
+            &self.caption,
+        )
+    }
 }
+
+/// Side of the stacker's square side view (pixels).
+pub const ARM_SIDE: u32 = 360;
 
 /// An animated side-view GIF (360 × 360 pixels) of pick-and-place `frames`, `delay_ms`
 /// apart.
@@ -166,18 +182,13 @@ pub fn write_pick_place_gif(
     delay_ms: u32,
     out: &std::path::Path,
 ) -> Result<(), super::RenderError> {
-    super::write_gif(out, (360, 360), delay_ms, frames.len(), |i, area| {
-        let f = &frames[i];
-        let targets: Vec<[f32; 2]> = f.target.iter().copied().collect();
-        draw_side_view(
-            area,
-            &f.parts,
-            &SideView::STACKER,
-            &targets,
-            BOX_HALF,
-            &f.caption,
-        )
-    })
+    super::write_gif(
+        out,
+        (ARM_SIDE, ARM_SIDE),
+        delay_ms,
+        frames.len(),
+        |i, area| frames[i].draw(area),
+    )
 }
 
 /// Runs one episode of `agent` in `env` from the initial state of `seed` (as

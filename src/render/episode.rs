@@ -145,7 +145,7 @@ fn draw_path<DB: DrawingBackend>(
 }
 
 /// The bodies from above: capsules as thick lines, balls as discs, boxes as outlines.
-fn draw_shapes<DB: DrawingBackend>(
+pub(super) fn draw_shapes<DB: DrawingBackend>(
     chart: &mut MazeChart<'_, DB>,
     shapes: &[Shape],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {

@@ -6,6 +6,7 @@ pub mod animation;
 pub mod arm;
 pub mod curves;
 pub mod episode;
+pub mod frame;
 pub mod maze;
 pub mod task_bars;
 
@@ -23,6 +24,7 @@ pub use arm::{
     draw_side_view, write_agent_pick_place_gif, write_pick_place_gif, ArmFrame, SideView,
 };
 pub use episode::{draw_decomposition, record_episode, write_episode_gif, EpisodeTrace};
+pub use frame::{maze_frame, pick_place_frame, RgbImage};
 pub use maze::{draw_maze, draw_maze_on, MazeChart};
 
 /// Colours of data series (subpolicies, report groups): Tableau 10, then two more.
