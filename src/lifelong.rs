@@ -397,13 +397,22 @@ impl Run {
         let lock = lock_dir(dir)?;
         let path = Self::checkpoint_path(dir);
         let ck = read_checkpoint(&path)?;
-        let same = TrainConfig::from_toml_str(&ck.config, &path.display().to_string())
-            .is_ok_and(|c| c.same_experiment(&config));
-        if !same {
-            return Err(file_error(
-                &path,
-                "was written by a run with another configuration (compare with config.toml beside it)",
-            ));
+        let theirs = TrainConfig::from_toml_str(&ck.config, &path.display().to_string());
+        match theirs {
+            Ok(c) if c.same_experiment(&config) => {}
+            Ok(c) if config.continues(&c) => tracing::info!(
+                "{}: the run of {} task(s) goes on as {} with {} tasks",
+                dir.display(),
+                c.env.num_tasks(),
+                config.name,
+                config.env.num_tasks()
+            ),
+            _ => {
+                return Err(file_error(
+                    &path,
+                    "was written by a run with another configuration (compare with config.toml beside it)",
+                ))
+            }
         }
         let tasks = config.env.load_tasks()?;
         let probe = config.env.build(&tasks[0]);

@@ -442,6 +442,43 @@ fn a_resumed_run_continues_exactly_as_one_that_never_stopped() {
 }
 
 #[test]
+fn a_finished_run_given_more_tasks_goes_on_as_the_longer_run() {
+    let (config, whole, _) = two_task_run("extend");
+    // The first task alone, named otherwise, its maze by its shipped name, to its end.
+    let mut first = config.clone();
+    first.name = "extend-task1".into();
+    if let EnvConfig::PointMaze { tasks, .. } = &mut first.env {
+        *tasks = vec!["l-maze".into()];
+    }
+    let parts = scratch("extend-parts");
+    let mut run = Run::create(first.clone(), &parts).unwrap();
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+    drop(run);
+    // Given the second task, it goes on exactly as the run that had both from the start.
+    let mut run = Run::resume(config.clone(), &parts).unwrap();
+    assert_eq!(run.state().tasks.len(), 1);
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+    drop(run);
+    assert_eq!(common::metric_rows(&whole), common::metric_rows(&parts));
+    assert_eq!(read(whole.join("tasks.csv")), read(parts.join("tasks.csv")));
+    assert!(read(parts.join("config.toml")).contains("name = \"extend\""));
+    // Other tasks in front, or another key, are another experiment.
+    let mut reordered = config.clone();
+    if let EnvConfig::PointMaze { tasks, .. } = &mut reordered.env {
+        tasks.reverse();
+    }
+    let mut other = config.clone();
+    other.agent.ppo.epochs += 1;
+    for c in [reordered, other] {
+        assert!(!c.continues(&first));
+        let err = Run::resume(c, &parts).err().unwrap().to_string();
+        assert!(err.contains("another configuration"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&parts);
+}
+
+#[test]
 fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_exactly() {
     let (config, whole, first) = two_task_run("unstarted");
 

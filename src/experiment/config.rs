@@ -281,6 +281,33 @@ impl TrainConfig {
         without_threads(self) == without_threads(other)
     }
 
+    /// Whether `self` is the experiment `earlier` given more tasks: the same in every key
+    /// but the name, the thread count and the tasks, of which `earlier`'s are the first
+    /// (compared as loaded, so a maze named by its path and by its shipped name is one
+    /// task). A lifelong run so goes on to new tasks, after its own or during them.
+    pub fn continues(&self, earlier: &TrainConfig) -> bool {
+        let (Ok(mine), Ok(theirs)) = (self.env.load_tasks(), earlier.env.load_tasks()) else {
+            return false;
+        };
+        if theirs.len() > mine.len() || mine[..theirs.len()] != theirs[..] {
+            return false;
+        }
+        let rest = |c: &TrainConfig| {
+            let mut c = TrainConfig {
+                name: String::new(),
+                threads: None,
+                ..c.clone()
+            };
+            match &mut c.env {
+                EnvConfig::PointMaze { tasks, .. }
+                | EnvConfig::AntMaze { tasks, .. }
+                | EnvConfig::PickPlace { tasks, .. } => tasks.clear(),
+            }
+            c.to_toml()
+        };
+        rest(self) == rest(earlier)
+    }
+
     /// Checks values that parse but cannot run; the error names `file` and the key.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
         self.check().map_err(|e| ConfigError::Invalid {
