@@ -25,10 +25,10 @@ class Sb3VecEnv(VecEnv):
         kind, name, config_json = world_args(kind, maze, task, config)
         self._venv = _mphrl.VecEnv(kind, name, num_envs, threads, seed, config_json)
         obs_space, act_space = world_spaces(self._venv.describe())
+        self.render_mode = "rgb_array"
         super().__init__(num_envs, obs_space, act_space)
         self._next_seed = seed
         self._actions = None
-        self.render_mode = "rgb_array"
 
     def seed(self, seed=None):
         if seed is not None:

@@ -276,6 +276,18 @@ fn info_dict<'py>(py: Python<'py>, world: &World, info: &Info) -> PyResult<Bound
     Ok(d)
 }
 
+/// `values` as a `(rows, cols)` numpy array (the buffer moves to numpy, no copy).
+fn matrix<T: numpy::Element>(
+    py: Python<'_>,
+    values: Vec<T>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'_, PyArray2<T>>> {
+    Ok(Array2::from_shape_vec((rows, cols), values)
+        .map_err(value_error)?
+        .into_pyarray(py))
+}
+
 fn image<'py>(py: Python<'py>, img: RgbImage) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let shape = (img.height as usize, img.width as usize, 3);
     let a = Array3::from_shape_vec(shape, img.pixels).map_err(value_error)?;
@@ -446,9 +458,7 @@ impl PyVecEnv {
         for a in self.inner.actors() {
             obs.extend_from_slice(a.observation());
         }
-        Ok(Array2::from_shape_vec((n, d), obs)
-            .map_err(value_error)?
-            .into_pyarray(py))
+        matrix(py, obs, n, d)
     }
 
     /// Steps env i with row i of `actions` (`(num_envs, action_dim)` float32) where
@@ -498,46 +508,17 @@ impl PyVecEnv {
         let inner = &mut self.inner;
         let batch = py.detach(|| step_batch(inner, actions, &mask, terms, schemes));
         let d = PyDict::new(py);
-        let rows = |v: Vec<f32>, cols: usize| Array2::from_shape_vec((n, cols), v);
-        d.set_item(
-            "obs",
-            rows(batch.obs, od).map_err(value_error)?.into_pyarray(py),
-        )?;
-        d.set_item(
-            "final_obs",
-            rows(batch.final_obs, od)
-                .map_err(value_error)?
-                .into_pyarray(py),
-        )?;
+        d.set_item("obs", matrix(py, batch.obs, n, od)?)?;
+        d.set_item("final_obs", matrix(py, batch.final_obs, n, od)?)?;
         d.set_item("reward", batch.reward.into_pyarray(py))?;
         d.set_item("terminated", batch.terminated.into_pyarray(py))?;
         d.set_item("truncated", batch.truncated.into_pyarray(py))?;
         d.set_item("stepped", batch.stepped.into_pyarray(py))?;
         d.set_item("success", batch.success.into_pyarray(py))?;
-        d.set_item(
-            "reward_terms",
-            rows(batch.reward_terms, terms)
-                .map_err(value_error)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "labels",
-            Array2::from_shape_vec((n, schemes.len()), batch.labels)
-                .map_err(value_error)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "position",
-            rows(batch.position, 3)
-                .map_err(value_error)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "velocity",
-            rows(batch.velocity, 3)
-                .map_err(value_error)?
-                .into_pyarray(py),
-        )?;
+        d.set_item("reward_terms", matrix(py, batch.reward_terms, n, terms)?)?;
+        d.set_item("labels", matrix(py, batch.labels, n, schemes.len())?)?;
+        d.set_item("position", matrix(py, batch.position, n, 3)?)?;
+        d.set_item("velocity", matrix(py, batch.velocity, n, 3)?)?;
         d.set_item("path_distance", batch.path_distance.into_pyarray(py))?;
         d.set_item("episode_return", batch.episode_return.into_pyarray(py))?;
         d.set_item("episode_length", batch.episode_length.into_pyarray(py))?;
