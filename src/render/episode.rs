@@ -224,25 +224,42 @@ struct EpisodeFigure<'a> {
 
 /// Height of the caption strip under the maze (pixels).
 const CAPTION_HEIGHT: u32 = 28;
+/// Left margin of the caption (pixels).
+const MARGIN_LEFT: i32 = 12;
+
+/// Size (width, height) of a maze picture with a caption strip under it (pixels).
+pub(super) fn captioned_size(maze: &Maze) -> (u32, u32) {
+    let (w, h) = maze_figure_size(maze);
+    (w, h + CAPTION_HEIGHT)
+}
+
+/// Draws `maze` on `area` above a strip with `caption`; the maze's chart, to draw over.
+pub(super) fn draw_captioned_maze<'a, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    maze: &Maze,
+    caption: &str,
+) -> Result<MazeChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let (_, h) = area.dim_in_pixel();
+    let (top, bottom) = area.split_vertically(h.saturating_sub(CAPTION_HEIGHT));
+    let chart = draw_maze_on(&top, maze)?;
+    bottom.fill(&WHITE)?;
+    bottom.draw(&Text::new(
+        caption.to_owned(),
+        (MARGIN_LEFT, 4),
+        ("sans-serif", 16).into_font(),
+    ))?;
+    Ok(chart)
+}
 
 impl Figure for EpisodeFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        let (w, h) = maze_figure_size(self.maze);
-        (w, h + CAPTION_HEIGHT)
+        captioned_size(self.maze)
     }
 
     fn draw<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let (_, h) = area.dim_in_pixel();
-        let (top, bottom) = area.split_vertically(h.saturating_sub(CAPTION_HEIGHT));
-        let mut chart = draw_maze_on(&top, self.maze)?;
-        draw_path(&mut chart, self.trace, self.upto)?;
-        if let Some(shapes) = self.shapes {
-            draw_shapes(&mut chart, shapes)?;
-        }
-        draw_legend(&mut chart, self.trace)?;
         let (t, n) = (self.upto, self.trace.steps.len());
         let outcome = match (t == n, self.trace.success) {
             (false, _) => "",
@@ -253,17 +270,14 @@ impl Figure for EpisodeFigure<'_> {
             "step {t}/{n}, return {:.0}{outcome}",
             self.trace.steps[..t].iter().map(|s| s.reward).sum::<f32>(),
         );
-        bottom.fill(&WHITE)?;
-        bottom.draw(&Text::new(
-            caption,
-            (MARGIN_LEFT, 4),
-            ("sans-serif", 16).into_font(),
-        ))
+        let mut chart = draw_captioned_maze(area, self.maze, &caption)?;
+        draw_path(&mut chart, self.trace, self.upto)?;
+        if let Some(shapes) = self.shapes {
+            draw_shapes(&mut chart, shapes)?;
+        }
+        draw_legend(&mut chart, self.trace)
     }
 }
-
-/// Left margin of the caption (pixels).
-const MARGIN_LEFT: i32 = 12;
 
 /// The decomposition picture: the whole path of `trace` over `maze`, coloured by
 /// subpolicy, with the bodies at the end. PNG or SVG by `out`'s extension.
@@ -305,10 +319,9 @@ pub fn write_episode_gif(
         last,
         (1000 / delay_ms.max(1)).max(1) as usize,
     ));
-    let (w, h) = maze_figure_size(maze);
     write_gif(
         out,
-        (w, h + CAPTION_HEIGHT),
+        captioned_size(maze),
         delay_ms,
         frames.len(),
         |i, area| {

@@ -7,8 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::arm::{ArmFrame, ARM_SIDE};
-use super::episode::draw_shapes;
-use super::maze::{draw_maze_on, maze_figure_size};
+use super::episode::{captioned_size, draw_captioned_maze, draw_shapes};
 use super::{bundled_font_registered, Figure, FrameArea, RenderError};
 use crate::env::{Env, PickPlace};
 use crate::maze::Maze;
@@ -25,9 +24,6 @@ pub struct RgbImage {
     /// `height × width × 3` bytes.
     pub pixels: Vec<u8>,
 }
-
-/// Height of the caption strip under a maze (pixels).
-const CAPTION_HEIGHT: u32 = 28;
 
 /// Draws into a fresh white image of `size` (width, height) pixels; `draw` gets the whole area.
 fn draw_rgb(
@@ -65,24 +61,15 @@ struct MazeFrame<'a> {
 
 impl Figure for MazeFrame<'_> {
     fn size(&self) -> (u32, u32) {
-        let (w, h) = maze_figure_size(self.maze);
-        (w, h + CAPTION_HEIGHT)
+        captioned_size(self.maze)
     }
 
     fn draw<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let (_, h) = area.dim_in_pixel();
-        let (top, bottom) = area.split_vertically(h.saturating_sub(CAPTION_HEIGHT));
-        let mut chart = draw_maze_on(&top, self.maze)?;
-        draw_shapes(&mut chart, self.shapes)?;
-        bottom.fill(&WHITE)?;
-        bottom.draw(&Text::new(
-            self.caption.to_owned(),
-            (12, 4),
-            ("sans-serif", 16).into_font(),
-        ))
+        let mut chart = draw_captioned_maze(area, self.maze, self.caption)?;
+        draw_shapes(&mut chart, self.shapes)
     }
 }
 
