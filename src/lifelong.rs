@@ -609,6 +609,7 @@ impl Run {
                 &self.tasks[task],
                 c.episodes,
                 seed,
+                c.mean_action,
             )
         })
     }
@@ -701,7 +702,11 @@ impl Run {
         ]);
         let terms = self.config.env.reward_terms().len();
         let row = row.chain(s.reward_terms[..terms].iter().map(|x| x.to_string()));
-        row.collect()
+        let mean = |f: fn((f32, f32)) -> f32| {
+            e.and_then(|e| e.mean_action)
+                .map_or(String::new(), |m| f(m).to_string())
+        };
+        row.chain([mean(|m| m.0), mean(|m| m.1)]).collect()
     }
 
     fn append_metrics(&self, row: &[String]) -> Result<(), RunError> {
@@ -796,22 +801,29 @@ impl Run {
 }
 
 /// The header line of `metrics.csv` for an environment whose reward terms are `terms`:
-/// [`METRICS_HEADER`], then `reward_NAME` per term.
+/// [`METRICS_HEADER`], then `reward_NAME` per term, then [`MEAN_ACTION_COLUMNS`] (last, so
+/// that the header of a file written before them is a prefix of it).
 pub fn metrics_header(terms: &[&str]) -> String {
     let terms = terms.iter().map(|t| format!("reward_{t}"));
     let columns: Vec<String> = METRICS_HEADER.iter().map(|c| c.to_string()).collect();
     columns
         .into_iter()
         .chain(terms)
+        .chain(MEAN_ACTION_COLUMNS.iter().map(|c| c.to_string()))
         .collect::<Vec<_>>()
         .join(",")
 }
 
+/// The columns of the evaluation with the mean action (`evaluation.mean_action`): success
+/// rate and mean return, empty where none ran.
+pub const MEAN_ACTION_COLUMNS: [&str; 2] =
+    ["eval_mean_action_success_rate", "eval_mean_action_return"];
+
 /// The header and the first `iteration` rows of `metrics.csv` (`text`, read from `path`):
 /// the rows a checkpoint at that iteration accounts for. Fewer rows are an error: the file
 /// lost rows the checkpoint counts. With `header` (a resume), the file's header must be
-/// it, or the one of runs started before the reward-term columns existed (exactly
-/// [`METRICS_HEADER`]), whose rows then get empty reward-term fields (nothing is lost);
+/// it, or a prefix of it (a run started before its last columns existed), whose rows then
+/// get empty fields for the columns it lacks (nothing is lost);
 /// any other header is an error (a run started by another version of mphrl, whose rows
 /// would not line up with new ones). Without (a snapshot, which copies the file as it
 /// is), the header must begin with [`METRICS_HEADER`].
@@ -829,8 +841,10 @@ fn metrics_through(
     let fits = match (found.as_deref(), header) {
         (None, _) => true,
         (Some(h), Some(want)) if h == want => true,
-        (Some(h), Some(want)) if h == before_terms => {
-            let added = want.split(',').count() - METRICS_HEADER.len();
+        // A file written before some of the last columns existed (the reward terms, the
+        // mean-action evaluation): its rows get empty fields for them, nothing is lost.
+        (Some(h), Some(want)) if want.starts_with(&(h.to_string() + ",")) => {
+            let added = want.split(',').count() - h.split(',').count();
             for row in &mut kept[1..] {
                 row.push_str(&",".repeat(added));
             }

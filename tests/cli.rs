@@ -332,11 +332,13 @@ fn train_writes_a_run_directory_and_resumes_it() {
     // Where the reward comes from: the point maze's two terms of the last iteration, as
     // metrics.csv logged them.
     let metrics = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let header: Vec<&str> = metrics.lines().next().unwrap().split(',').collect();
     let last: Vec<&str> = metrics.lines().last().unwrap().split(',').collect();
-    let (progress, control): (f64, f64) = (
-        last[last.len() - 2].parse().unwrap(),
-        last[last.len() - 1].parse().unwrap(),
-    );
+    let column = |name: &str| -> f64 {
+        let i = header.iter().position(|&c| c == name).unwrap();
+        last[i].parse().unwrap()
+    };
+    let (progress, control) = (column("reward_progress"), column("reward_control"));
     let line = format!("reward per step: progress {progress:+.3}, control {control:+.3}");
     assert!(status.contains(&line), "{line} missing from {status}");
     assert!(

@@ -4,6 +4,7 @@
 use crate::common;
 
 use mphrl::env::{LabelScheme, PointMazeConfig};
+use mphrl::evaluation::EvaluationConfig;
 use mphrl::experiment::results::RunStatus;
 use mphrl::experiment::status::RunHealth;
 use mphrl::experiment::{EnvConfig, TrainConfig};
@@ -462,7 +463,10 @@ fn a_finished_run_given_more_tasks_goes_on_as_the_longer_run() {
     assert_eq!(common::metric_rows(&whole), common::metric_rows(&parts));
     assert_eq!(read(whole.join("tasks.csv")), read(parts.join("tasks.csv")));
     assert!(read(parts.join("config.toml")).contains("name = \"extend\""));
-    // Other tasks in front, or another key, are another experiment.
+    // Other tasks in front, or another key, are another experiment; the evaluation is not.
+    let mut evaluated = config.clone();
+    evaluated.evaluation.every = 3;
+    assert!(evaluated.continues(&first));
     let mut reordered = config.clone();
     if let EnvConfig::PointMaze { tasks, .. } = &mut reordered.env {
         tasks.reverse();
@@ -476,6 +480,61 @@ fn a_finished_run_given_more_tasks_goes_on_as_the_longer_run() {
     }
     let _ = std::fs::remove_dir_all(&whole);
     let _ = std::fs::remove_dir_all(&parts);
+}
+
+#[test]
+fn the_evaluation_observes_and_changes_no_training_and_a_run_may_start_it_on_resume() {
+    let (config, whole, first) = two_task_run("observed");
+    let iteration = (config.agent.ppo.actors * config.agent.ppo.steps_per_actor) as u64;
+    // The same run, evaluated every 2 iterations with sampled and mean actions from its
+    // second iteration on (started on a resume).
+    let mut evaluated = config.clone();
+    evaluated.evaluation = EvaluationConfig {
+        every: 2,
+        episodes: 3,
+        mean_action: true,
+    };
+    let dir = scratch("observed-parts");
+    let mut run = Run::create(config.clone(), &dir).unwrap();
+    assert!(!run
+        .train(Some(iteration), &mut Recorder::default())
+        .unwrap());
+    drop(run);
+    let mut run = Run::resume(evaluated, &dir).unwrap();
+    assert!(run.train(None, &mut Recorder::default()).unwrap());
+    drop(run);
+    assert!(first > iteration);
+    let text = read(dir.join("metrics.csv"));
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|&c| c == name).unwrap();
+    let (sampled, mean) = (col("eval_success_rate"), col("eval_mean_action_return"));
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // No evaluation in the first iteration; then every second one, both kinds.
+    assert_eq!((rows[0][sampled], rows[0][mean]), ("", ""));
+    assert!(rows[1][sampled].parse::<f32>().is_ok() && rows[1][mean].parse::<f32>().is_ok());
+    assert_eq!(rows[2][mean], "");
+    // The training columns are those of the run that never evaluated.
+    let strip = |dir: &std::path::Path| -> Vec<String> {
+        read(dir.join("metrics.csv"))
+            .lines()
+            .map(|l| {
+                l.split(',')
+                    .zip(&header)
+                    .filter(|(_, c)| !c.starts_with("eval_") && **c != "steps_per_second")
+                    .map(|(f, _)| f)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect()
+    };
+    assert_eq!(strip(&whole), strip(&dir));
+    assert_eq!(read(whole.join("tasks.csv")), read(dir.join("tasks.csv")));
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -523,13 +582,14 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
         "the copy keeps the checkpoint's time"
     );
     drop(run);
-    // The copy as a run started before metrics.csv had its reward-term columns: resumed,
-    // its old rows get empty reward fields and the new rows all columns.
+    // The copy as a run started before metrics.csv had its reward-term and mean-action
+    // columns: resumed, its old rows get empty fields for them and the new rows all columns.
     let terms = config.env.reward_terms().len();
     assert_eq!(terms, 2, "the point maze's progress and control");
+    let later = terms + mphrl::lifelong::MEAN_ACTION_COLUMNS.len();
     let drop_terms = |l: &str| {
         let f: Vec<&str> = l.split(',').collect();
-        f[..f.len() - terms].join(",")
+        f[..f.len() - later].join(",")
     };
     let old: Vec<String> = read(copy.join("metrics.csv"))
         .lines()
@@ -542,13 +602,15 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     drop(run);
     let mut expected = common::metric_rows(&whole);
     for row in &mut expected[1..old.len()] {
-        *row = drop_terms(row) + &",".repeat(terms);
+        *row = drop_terms(row) + &",".repeat(later);
     }
     assert_eq!(common::metric_rows(&copy), expected);
     let header = read(whole.join("metrics.csv"));
     let header = header.lines().next().unwrap();
     assert!(
-        header.ends_with(",reward_progress,reward_control"),
+        header.ends_with(
+            ",reward_progress,reward_control,eval_mean_action_success_rate,eval_mean_action_return"
+        ),
         "{header}"
     );
     assert_eq!(read(whole.join("tasks.csv")), read(copy.join("tasks.csv")));

@@ -444,6 +444,7 @@ fn pick_place_configs_and_presets_train() {
     config.evaluation = mphrl::evaluation::EvaluationConfig {
         every: 2,
         episodes: 1,
+        ..Default::default()
     };
     config.threads = Some(2);
     config.agent.ppo.actors = 2;

@@ -281,10 +281,12 @@ impl TrainConfig {
         without_threads(self) == without_threads(other)
     }
 
-    /// Whether `self` is the experiment `earlier` given more tasks: the same in every key
-    /// but the name, the thread count and the tasks, of which `earlier`'s are the first
-    /// (compared as loaded, so a maze named by its path and by its shipped name is one
-    /// task). A lifelong run so goes on to new tasks, after its own or during them.
+    /// Whether `self` continues the experiment `earlier`: the same in every key but the
+    /// name, the thread count, the evaluation and the tasks, of which `earlier`'s are the
+    /// first (compared as loaded, so a maze named by its path and by its shipped name is
+    /// one task). A lifelong run so goes on to new tasks, after its own or during them,
+    /// and may start or change its evaluation, which only observes: it acts on its own
+    /// environments and seeds and never changes the training.
     pub fn continues(&self, earlier: &TrainConfig) -> bool {
         let (Ok(mine), Ok(theirs)) = (self.env.load_tasks(), earlier.env.load_tasks()) else {
             return false;
@@ -296,6 +298,7 @@ impl TrainConfig {
             let mut c = TrainConfig {
                 name: String::new(),
                 threads: None,
+                evaluation: EvaluationConfig::default(),
                 ..c.clone()
             };
             match &mut c.env {

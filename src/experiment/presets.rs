@@ -150,6 +150,17 @@ pub fn ant_maze_config() -> AntMazeConfig {
 
 /// The standard run of `method` on the maze `tasks` (hand-designed primitives 0 / 0.5).
 fn run(world: World, tasks: Vec<String>, method: Method, labels: LabelScheme) -> TrainConfig {
+    // The ant's runs are also judged from the noise-free start, with sampled and mean
+    // actions: 8 episodes of each every 10 iterations (at most 10 % of the training steps;
+    // the point mass's runs need none).
+    let evaluation = match world {
+        World::Point => EvaluationConfig::default(),
+        World::Ant => EvaluationConfig {
+            every: 10,
+            episodes: 8,
+            mean_action: true,
+        },
+    };
     let (env, budget) = match world {
         World::Point => (
             EnvConfig::PointMaze {
@@ -176,7 +187,7 @@ fn run(world: World, tasks: Vec<String>, method: Method, labels: LabelScheme) ->
             task_budget: budget,
             ..LifelongConfig::default()
         },
-        evaluation: EvaluationConfig::default(),
+        evaluation,
     }
 }
 
@@ -265,6 +276,7 @@ fn pick_place(method: Method) -> TrainConfig {
         evaluation: EvaluationConfig {
             every: 5,
             episodes: 8,
+            ..EvaluationConfig::default()
         },
     }
 }

@@ -465,10 +465,13 @@ impl Report {
         let grid: Vec<f64> = (1..=GRID_POINTS)
             .map(|i| end * i as f64 / GRID_POINTS as f64)
             .collect();
-        let evaluates = |g: &Group| {
+        let evaluates = |g: &Group, column: fn(&CurvePoint) -> f64| {
             g.runs
                 .iter()
-                .any(|r| r.curve.iter().any(|p| p.eval_mean_return.is_finite()))
+                .any(|r| r.curve.iter().any(|p| column(p).is_finite()))
+        };
+        let evaluation = |g: &Group, column: fn(&CurvePoint) -> f64| {
+            evaluates(g, column).then(|| resample(&g.runs, &grid, column))
         };
         let releases = |g: &Group| {
             g.runs
@@ -482,7 +485,8 @@ impl Report {
                 label: g.header(),
                 success: resample(&g.runs, &grid, |p| p.moving_success_rate),
                 mean_return: resample(&g.runs, &grid, |p| p.mean_return),
-                evaluation: evaluates(g).then(|| resample(&g.runs, &grid, |p| p.eval_mean_return)),
+                evaluation: evaluation(g, |p| p.eval_mean_return),
+                evaluation_mean_action: evaluation(g, |p| p.eval_mean_action_return),
                 release_success: releases(g).then(|| {
                     let values: Vec<Vec<f64>> = g.runs.iter().map(moving_release_success).collect();
                     resample_values(&g.runs, &values, &grid)

@@ -62,6 +62,9 @@ pub struct CurvePoint {
     pub releases: u64,
     /// Fraction of those releases that succeeded (NaN when there was none).
     pub release_success_rate: f64,
+    /// Mean return of the evaluation with the mean action (NaN when the iteration had none,
+    /// and in older files).
+    pub eval_mean_action_return: f64,
 }
 
 /// Iterations over which a release success rate is measured (the success window's length).
@@ -324,8 +327,9 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
         "eval_mean_return",
         "releases",
         "release_success_rate",
+        "eval_mean_action_return",
     ];
-    // The evaluation's column is empty between evaluations; it and the release columns
+    // The evaluations' columns are empty between evaluations; they and the release columns
     // are absent in older files.
     fn optional<T: std::str::FromStr>(
         v: &str,
@@ -354,6 +358,8 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
                 releases: optional(f[7], path, n, names[7], "a count or empty")?.unwrap_or(0),
                 release_success_rate: optional(f[8], path, n, names[8], "a number or NaN")?
                     .unwrap_or(f64::NAN),
+                eval_mean_action_return: optional(f[9], path, n, names[9], "a number or empty")?
+                    .unwrap_or(f64::NAN),
             })
         })
         .collect()
@@ -374,6 +380,7 @@ mod tests {
             eval_mean_return: f64::NAN,
             releases,
             release_success_rate,
+            eval_mean_action_return: f64::NAN,
         }
     }
 

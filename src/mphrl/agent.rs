@@ -860,6 +860,29 @@ impl Acting<'_> {
         rng: &mut ChaCha8Rng,
         action: &mut [f32],
     ) -> usize {
+        self.gate(obs, labels, s);
+        self.policy
+            .act(&s.x, &s.probs, &mut s.ws, &mut s.mean, rng, action)
+    }
+
+    /// The deterministic policy: the mean action of the subpolicy the mixture weights
+    /// favour most (ties to the lower index) into `action`; returns that subpolicy.
+    /// Allocation-free.
+    pub fn act_mean(
+        &self,
+        obs: &[f32],
+        labels: impl FnOnce() -> crate::env::Labels,
+        s: &mut ActScratch,
+        action: &mut [f32],
+    ) -> usize {
+        self.gate(obs, labels, s);
+        let k = argmax(&s.probs);
+        self.policy.mean_action(k, &s.x, &mut s.ws, action);
+        k
+    }
+
+    /// Normalizes `obs` into `s.x` and writes the mixture weights into `s.probs`.
+    fn gate(&self, obs: &[f32], labels: impl FnOnce() -> crate::env::Labels, s: &mut ActScratch) {
         self.normalizer.normalize(obs, &mut s.x);
         if let (Some(g), Some(gws)) = (self.gating, s.gws.as_mut()) {
             match self.mode {
@@ -873,8 +896,6 @@ impl Acting<'_> {
                 }
             }
         }
-        self.policy
-            .act(&s.x, &s.probs, &mut s.ws, &mut s.mean, rng, action)
     }
 }
 

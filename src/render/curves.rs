@@ -75,6 +75,8 @@ pub struct CurveSeries {
     /// Mean return of the evaluations from the task's standard start, when the runs
     /// evaluate (`crate::evaluation`).
     pub evaluation: Option<Band>,
+    /// The same with the mean action (the deterministic policy), when the runs evaluate it.
+    pub evaluation_mean_action: Option<Band>,
     /// Fraction of the training rollouts' releases that succeeded over a window of
     /// iterations, when the runs release boxes (pick-and-place).
     pub release_success: Option<Band>,
@@ -135,8 +137,8 @@ fn panel(
 }
 
 impl LearningCurves {
-    /// The panels, top to bottom: success and return always; the evaluation's return, the
-    /// release success and the tasks solved when some series has them.
+    /// The panels, top to bottom: success and return always; the evaluation's return (sampled
+    /// and mean action), the release success and the tasks solved when some series has them.
     fn panels(&self) -> Vec<Panel> {
         let any =
             |band: fn(&CurveSeries) -> Option<&Band>| self.series.iter().any(|s| band(s).is_some());
@@ -153,6 +155,14 @@ impl LearningCurves {
             panels.push(panel(
                 "evaluation mean return",
                 |s| s.evaluation.as_ref(),
+                None,
+                0,
+            ));
+        }
+        if any(|s| s.evaluation_mean_action.as_ref()) {
+            panels.push(panel(
+                "evaluation return, mean action",
+                |s| s.evaluation_mean_action.as_ref(),
                 None,
                 0,
             ));

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use super::maze::{draw_maze_on, maze_figure_size, MazeChart};
 use super::{render, series_color, write_gif, Figure, RenderError};
 use crate::env::Env;
-use crate::evaluation::run_episode;
+use crate::evaluation::{run_episode, ActionChoice};
 use crate::maze::Maze;
 use crate::mphrl::Agent;
 use crate::sim::Shape;
@@ -79,6 +79,7 @@ pub fn record_episode<E: Env + ?Sized>(
         agent,
         env,
         seed,
+        ActionChoice::Sampled,
         |env| start = env.shapes().first().map_or([0.0; 3], shape_center),
         |env, step, k, end| {
             let t = steps.len();
