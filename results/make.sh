@@ -52,10 +52,9 @@ for w in point ant; do
   report $w-10-maze-v2 $w-10-maze-v2-mphrl $w-10-maze-v2-ppo
   report $w-10-maze-v2-learned $w-10-maze-v2-learned $w-10-maze-v2-ppo
 done
-# The ant on `mujoco-motion` (the presets' setting since 2026-12-19): task 1 alone, and the
-# whole 10-Maze (the task-1 runs continued, README "More tasks for a run").
-report ant-10-maze-mujoco-motion-task1 ant-10-maze-mphrl-task1 ant-10-maze-ppo-task1
-report ant-10-maze-mujoco-motion ant-10-maze-mujoco-motion-ppo ant-10-maze-mujoco-motion-mphrl
+# The ant 10-Maze on `mujoco-motion` (the presets' setting since 2026-12-19; its runs began as
+# task-1 runs and went on, README "More tasks for a run").
+report ant-10-maze-mujoco-motion ant-10-maze-mujoco-motion-mphrl ant-10-maze-mujoco-motion-ppo
 report 8-pick-place 8-pick-place-mphrl 8-pick-place-ppo
 report 8-pick-place-noise-5-20 8-pick-place-noise-5-20 8-pick-place-ppo
 report 8-pick-place-box-only 8-pick-place-box-only 8-pick-place-ppo
