@@ -401,8 +401,9 @@ impl Run {
         match theirs {
             Ok(c) if c.same_experiment(&config) => {}
             Ok(c) if config.continues(&c) => tracing::info!(
-                "{}: the run of {} task(s) goes on as {} with {} tasks",
+                "{}: the run ({}, {} task(s)) continues as {} ({} task(s), its evaluation)",
                 dir.display(),
+                c.name,
                 c.env.num_tasks(),
                 config.name,
                 config.env.num_tasks()

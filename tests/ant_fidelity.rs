@@ -1,4 +1,4 @@
-//! Physical facts of the Rapier ant against MuJoCo's (research/robot-specs.md): rest
+//! Physical facts of the Rapier ant against MuJoCo's (measured on MuJoCo 2.3.7 and 4.0.1): rest
 //! height, joint limits, walking, determinism, static friction, no bounce, contact forces.
 //! Rest height, limits and walking are checked at the faithful setting, at the fast one
 //! (`SimConfig::fast`) and at the faithful one with the mass matrix once per physics step
@@ -28,7 +28,7 @@ fn rest_height_after_five_seconds_matches_mujoco() {
         let z = rest_height(&sim);
         // MuJoCo's ant rests at 0.3725 m (2.3.7) to 0.3825 m (4.0.1); ours at 0.364 m, so
         // this window is wider than MuJoCo's below. The 5 mm skin alone reproduces 0.3727 m
-        // with stiff contacts (robot-specs.md, Rapier recipe 6); the 8 Hz, ratio 2
+        // with stiff contacts (a contact skin is how Rapier models MuJoCo's margin); the 8 Hz, ratio 2
         // contacts that stop the rebound (`dropped_ant_does_not_bounce`) let the feet sink a further
         // ~9 mm under the ant's weight. Meeting MuJoCo's window needs other contact or
         // skin settings, measured against the rebound, limit and friction tests.

@@ -1,4 +1,5 @@
-//! The robot loader against MuJoCo's compiled ant.xml (robot-specs A.3/A.4),
+//! The robot loader against MuJoCo's compiled ant.xml (its masses, inertias and joint-space
+//! mass matrix at qpos0, as MuJoCo 4.0.1 reports them),
 //! the state and torque API against hand-computed dynamics, and the errors.
 
 use std::f32::consts::{FRAC_1_SQRT_2, FRAC_PI_6};
@@ -409,7 +410,7 @@ fn hip_torque_gives_the_joint_space_acceleration() {
 
 #[test]
 fn joint_space_mass_matrix_diagonal_matches_mujoco_at_qpos0() {
-    // MuJoCo's compiled ant at qpos0 (robot-specs A.3): the torso at rest, every hinge at 0.
+    // MuJoCo's compiled ant at qpos0: the torso at rest, every hinge at 0.
     // The ankles' 0 is outside their limits; without the limits nothing moves them during
     // the step that assembles the mass matrix (no gravity, no velocity).
     let mut model = ant::model().expect("ant model");

@@ -1,5 +1,6 @@
 //! The ant maze: MuJoCo's ant (see [`super::ant`]) walking to the goal of a maze, as in the
-//! paper and the authors' code (with the departures DESIGN.md lists).
+//! paper and the authors' code (with the departures README's "Reproducing the paper" and
+//! "Physics fidelity" list).
 //!
 //! | obs index | meaning | unit, frame |
 //! |---|---|---|

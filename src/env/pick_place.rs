@@ -1,6 +1,7 @@
 //! 8-Pickup&Place: dm_control's stacker arm moves two boxes to a sequence of targets in
-//! the stack (the paper's taskset; the sequences, stages and reward are the authors',
-//! research/mphrl-original.md section 4; the arena is this project's, [`super::stacker`]).
+//! the stack (the paper's taskset; the sequences, stages and reward are those of the
+//! authors' code, its pick-and-place environment; the arena is this project's,
+//! [`super::stacker`]).
 //!
 //! Task k of [`TASKS`] is a sequence of drops (box → slot and level); an episode succeeds
 //! (and terminates) when every drop is done. Horizon 1536 control steps of 0.01 s.

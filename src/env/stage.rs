@@ -1,6 +1,6 @@
 //! The six stages of moving one box, recomputed from geometry at every step, and the stage
-//! potential whose decrease is the 8-Pickup&Place reward (research/mphrl-original.md
-//! section 4, the authors' `get_stage` and `cost_by_stage`).
+//! potential whose decrease is the 8-Pickup&Place reward (the authors' code: its
+//! `get_stage` and `cost_by_stage`).
 //!
 //! Positions are `[x, z]` (m, world); `bs` = [`BOX_HALF`] = 0.022 m is the authors' "box
 //! size". One departure: `finger_dist` is the gap between the two fingertips' surfaces

@@ -1,6 +1,5 @@
 //! Mid-sequence starts: the drop of the task's sequence an 8-Pickup&Place episode starts
-//! at (the authors' `random_index`, research/mphrl-original.md section 4; its distribution
-//! is unpublished). An episode starting at drop k has the boxes of drops 0..k already
+//! at (the authors' `random_index`, whose distribution their code does not publish). An episode starting at drop k has the boxes of drops 0..k already
 //! resting at those drops' targets, so the later drops' releases are tried from good
 //! configurations far more often than from the first drop alone.
 //!

@@ -77,7 +77,7 @@ pub struct TouchSite {
     pub half_extents: [f32; 3],
 }
 
-/// The five touch sensors, in observation order (robot-specs.md B.7).
+/// The five touch sensors, in observation order (dm_control's `stacker.xml` sensor list).
 pub const TOUCH_SITES: [TouchSite; 5] = [
     TouchSite {
         name: "palm_touch",
