@@ -1245,6 +1245,38 @@ fn hard_gating_acts_with_one_subpolicy_the_controllers_most_probable() {
 }
 
 #[test]
+fn the_mean_action_is_the_most_probable_subpolicys_mean() {
+    let (agent, rollout, _) = agent_and_rollout(|_| {});
+    let acting = agent.acting();
+    let mut s = acting.scratch();
+    let mut ws = mphrl::nn::MlpWorkspace::new(&acting.policy.subpolicies[0]);
+    let (mut x, mut expect) = (vec![0.0; acting.normalizer.dim()], vec![0.0; 2]);
+    let (mut action, mut again, mut sampled) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for obs in rollout.obs.column_iter().take(50) {
+        let obs = obs.as_slice();
+        let k = acting.act_mean(obs, mphrl::env::Labels::default, &mut s, &mut action);
+        let best = (0..4)
+            .max_by(|&a, &b| s.probs[a].total_cmp(&s.probs[b]).then(b.cmp(&a)))
+            .unwrap();
+        assert_eq!(k, best, "the weights {:?}", s.probs);
+        acting.normalizer.normalize(obs, &mut x);
+        acting.policy.mean_action(k, &x, &mut ws, &mut expect);
+        assert_eq!(action, expect);
+        acting.act_mean(obs, mphrl::env::Labels::default, &mut s, &mut again);
+        assert_eq!(action, again, "the mean action is deterministic");
+        acting.act(
+            obs,
+            mphrl::env::Labels::default,
+            &mut s,
+            &mut rng,
+            &mut sampled,
+        );
+        assert_ne!(sampled, action, "a sampled action has noise");
+    }
+}
+
+#[test]
 fn the_safety_filter_leaves_out_of_later_tasks_updates_the_samples_it_flags() {
     // A limit no sample's gating cross-entropy is below: on a later task no sample
     // updates the subpolicies; on the source task the filter is off.
