@@ -16,18 +16,20 @@ MPHRL=${MPHRL:-target/release/mphrl}
 export MPHRL
 while true; do
   sleep "$every"
-  "$MPHRL" snapshot "$@" --into results/checkpoints || continue
-  sh results/make.sh results/runs > /dev/null || continue
-  paths=""
-  for d in "$@"; do
-    preset=$(basename "$(dirname "$d")")
-    paths="$paths results/checkpoints/$preset"
-  done
-  # The experiment reports make.sh changed (directories with a table.md; nothing else).
+  # The copies are named by each run's configuration name (what `snapshot` prints).
+  copied=$("$MPHRL" snapshot "$@" --into results/checkpoints) || continue
+  echo "$copied"
+  paths=$(echo "$copied" | sed -n 's/.* -> \(results\/checkpoints\/[^/]*\)\/seed-.*/\1/p' | sort -u | tr '\n' ' ')
+  # The experiment reports make.sh changed (directories with a table.md; nothing else). A
+  # failing make.sh costs the round its reports, never its copies.
   reports=""
-  for r in $(git status --porcelain -- results | awk '{print $2}' | cut -d/ -f1-2 | sort -u); do
-    [ -f "$r/table.md" ] && reports="$reports $r"
-  done
+  if sh results/make.sh results/runs > /dev/null; then
+    for r in $(git status --porcelain -- results | awk '{print $2}' | cut -d/ -f1-2 | sort -u); do
+      [ -f "$r/table.md" ] && reports="$reports $r"
+    done
+  else
+    echo "keep.sh: results/make.sh failed; committing the copies without reports" >&2
+  fi
   # shellcheck disable=SC2086
   git add $paths $reports && git commit -q -m "results: long runs' checkpoints and reports (results/keep.sh)" -- $paths $reports \
     || echo "keep.sh: commit failed, retrying next round" >&2

@@ -8,7 +8,7 @@
 //! threads and handed to numpy without a copy.
 
 use mphrl::env::{
-    AntMaze, AntMazeConfig, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange, PickPlace,
+    AntMaze, AntMazeConfig, Env, EnvSpec, EnvStateError, Info, LabelScheme, Labels, PickPlace,
     PickPlaceConfig, PickPlaceTask, PointMaze, PointMazeConfig, Step, VecEnv,
 };
 use mphrl::maze::Maze;
@@ -49,23 +49,8 @@ macro_rules! each {
 }
 
 impl Env for World {
-    fn observation_dim(&self) -> usize {
-        each!(self, e => e.observation_dim())
-    }
-    fn action_dim(&self) -> usize {
-        each!(self, e => e.action_dim())
-    }
-    fn observation_layout(&self) -> &[ObsRange] {
-        each!(self, e => e.observation_layout())
-    }
-    fn reward_terms(&self) -> &'static [&'static str] {
-        each!(self, e => e.reward_terms())
-    }
-    fn horizon(&self) -> usize {
-        each!(self, e => e.horizon())
-    }
-    fn label_schemes(&self) -> &'static [LabelScheme] {
-        each!(self, e => e.label_schemes())
+    fn spec(&self) -> &EnvSpec {
+        each!(self, e => e.spec())
     }
     fn labels(&self) -> Labels {
         each!(self, e => e.labels())

@@ -27,8 +27,8 @@ use serde::{Deserialize, Serialize};
 
 use super::ant::AntBody;
 use super::{
-    goal_direction, layout, maze_labels, Env, EnvStateError, Failure, Info, LabelScheme, Labels,
-    ObsRange, Step, MAX_HORIZON, MAX_WEIGHT,
+    goal_direction, layout, maze_labels, Env, EnvSpec, EnvStateError, Failure, Info, LabelScheme,
+    Labels, Step, MAX_HORIZON, MAX_WEIGHT,
 };
 use crate::check::{self, InvalidValue};
 use crate::maze::Maze;
@@ -114,7 +114,7 @@ pub struct AntMaze {
     maze: Maze,
     ant: AntBody,
     lidar: Lidar,
-    layout: Vec<ObsRange>,
+    spec: EnvSpec,
     distance: f32,
     steps: usize,
 }
@@ -136,12 +136,19 @@ impl AntMaze {
             ("contact_forces", CONTACT_BODIES * 6),
         ]);
         let distance = maze.path_distance(maze.start());
+        let spec = EnvSpec {
+            observation_layout: layout,
+            action_dim: 8,
+            reward_terms: &REWARD_TERMS,
+            horizon: config.horizon,
+            label_schemes: &SCHEMES,
+        };
         Self {
             config,
             maze,
             ant,
             lidar,
-            layout,
+            spec,
             distance,
             steps: 0,
         }
@@ -196,23 +203,8 @@ impl AntMaze {
 }
 
 impl Env for AntMaze {
-    fn observation_dim(&self) -> usize {
-        self.layout.last().map_or(0, |r| r.start + r.len)
-    }
-    fn action_dim(&self) -> usize {
-        8
-    }
-    fn observation_layout(&self) -> &[ObsRange] {
-        &self.layout
-    }
-    fn reward_terms(&self) -> &'static [&'static str] {
-        &REWARD_TERMS
-    }
-    fn horizon(&self) -> usize {
-        self.config.horizon
-    }
-    fn label_schemes(&self) -> &'static [LabelScheme] {
-        &SCHEMES
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
     }
 
     fn labels(&self) -> Labels {

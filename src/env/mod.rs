@@ -42,6 +42,31 @@ impl ObsRange {
     }
 }
 
+/// What an environment is, apart from its state: the observation's parts, the action's
+/// length, the reward terms, the horizon and the label schemes. Fixed at construction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvSpec {
+    /// The observation's named ranges, in order, covering it exactly.
+    pub observation_layout: Vec<ObsRange>,
+    /// Length of the action vector.
+    pub action_dim: usize,
+    /// Names of the reward terms reported in [`Info::reward_terms`].
+    pub reward_terms: &'static [&'static str],
+    /// Episode horizon: the step count at which an episode is truncated (steps).
+    pub horizon: usize,
+    /// The label schemes the environment fills in [`Info::labels`].
+    pub label_schemes: &'static [LabelScheme],
+}
+
+impl EnvSpec {
+    /// Length of the observation vector (the end of its last range).
+    pub fn observation_dim(&self) -> usize {
+        self.observation_layout
+            .last()
+            .map_or(0, |r| r.start + r.len)
+    }
+}
+
 /// Builds consecutive [`ObsRange`]s from (name, length) pairs.
 pub(crate) fn layout(parts: &[(&'static str, usize)]) -> Vec<ObsRange> {
     let mut start = 0;
@@ -257,18 +282,33 @@ pub struct Step {
 
 /// An episodic environment with continuous actions.
 pub trait Env: Send {
+    /// What the environment is: sizes, observation layout, reward terms, horizon, label
+    /// schemes ([`EnvSpec`]).
+    fn spec(&self) -> &EnvSpec;
     /// Length of the observation vector.
-    fn observation_dim(&self) -> usize;
+    fn observation_dim(&self) -> usize {
+        self.spec().observation_dim()
+    }
     /// Length of the action vector.
-    fn action_dim(&self) -> usize;
+    fn action_dim(&self) -> usize {
+        self.spec().action_dim
+    }
     /// The observation's named ranges, in order, covering it exactly.
-    fn observation_layout(&self) -> &[ObsRange];
+    fn observation_layout(&self) -> &[ObsRange] {
+        &self.spec().observation_layout
+    }
     /// Names of the reward terms reported in [`Info::reward_terms`].
-    fn reward_terms(&self) -> &'static [&'static str];
+    fn reward_terms(&self) -> &'static [&'static str] {
+        self.spec().reward_terms
+    }
     /// Episode horizon: the step count at which an episode is truncated.
-    fn horizon(&self) -> usize;
+    fn horizon(&self) -> usize {
+        self.spec().horizon
+    }
     /// The label schemes this environment fills in [`Info::labels`].
-    fn label_schemes(&self) -> &'static [LabelScheme];
+    fn label_schemes(&self) -> &'static [LabelScheme] {
+        self.spec().label_schemes
+    }
     /// Region labels of the current state (what [`Info::labels`] of the next step holds).
     fn labels(&self) -> Labels;
     /// Starts an episode whose initial-state noise is drawn from `seed`; writes the first
@@ -290,23 +330,8 @@ pub trait Env: Send {
 pub struct EnvStateError(pub String);
 
 impl<E: Env + ?Sized> Env for Box<E> {
-    fn observation_dim(&self) -> usize {
-        (**self).observation_dim()
-    }
-    fn action_dim(&self) -> usize {
-        (**self).action_dim()
-    }
-    fn observation_layout(&self) -> &[ObsRange] {
-        (**self).observation_layout()
-    }
-    fn reward_terms(&self) -> &'static [&'static str] {
-        (**self).reward_terms()
-    }
-    fn horizon(&self) -> usize {
-        (**self).horizon()
-    }
-    fn label_schemes(&self) -> &'static [LabelScheme] {
-        (**self).label_schemes()
+    fn spec(&self) -> &EnvSpec {
+        (**self).spec()
     }
     fn labels(&self) -> Labels {
         (**self).labels()

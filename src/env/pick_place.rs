@@ -51,7 +51,7 @@ use rand_chacha::ChaCha8Rng;
 use super::stacker::{target_position, Stacker, BOX_HALF, NUM_BOXES};
 use super::stage::{potential, Geometry, Stage, StageOutcome, NUM_STAGES};
 use super::start_drop::StartDrop;
-use super::{layout, Env, EnvStateError, Failure, Info, LabelScheme, Labels, ObsRange, Step};
+use super::{layout, Env, EnvSpec, EnvStateError, Failure, Info, LabelScheme, Labels, Step};
 use crate::check::{self, InvalidValue};
 use crate::sim::SimConfig;
 
@@ -230,7 +230,7 @@ pub struct PickPlace {
     config: PickPlaceConfig,
     task: PickPlaceTask,
     stacker: Stacker,
-    layout: Vec<ObsRange>,
+    spec: EnvSpec,
     progress: Progress,
     potential: f32,
     steps: usize,
@@ -258,11 +258,18 @@ impl PickPlace {
             layout.last().map(|r| r.start + r.len),
             Some(OBSERVATION_DIM)
         );
+        let spec = EnvSpec {
+            observation_layout: layout,
+            action_dim: 5,
+            reward_terms: &REWARD_TERMS,
+            horizon: config.horizon,
+            label_schemes: &SCHEMES,
+        };
         let mut env = Self {
             config,
             task,
             stacker,
-            layout,
+            spec,
             progress: Progress { next: 0, stage: 0 },
             potential: 0.0,
             steps: 0,
@@ -460,23 +467,8 @@ pub fn check_action(action: &[f32]) -> Result<(), PickPlaceError> {
 }
 
 impl Env for PickPlace {
-    fn observation_dim(&self) -> usize {
-        OBSERVATION_DIM
-    }
-    fn action_dim(&self) -> usize {
-        5
-    }
-    fn observation_layout(&self) -> &[ObsRange] {
-        &self.layout
-    }
-    fn reward_terms(&self) -> &'static [&'static str] {
-        &REWARD_TERMS
-    }
-    fn horizon(&self) -> usize {
-        self.config.horizon
-    }
-    fn label_schemes(&self) -> &'static [LabelScheme] {
-        &SCHEMES
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
     }
 
     fn labels(&self) -> Labels {

@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    goal_direction, layout, maze_labels, Env, EnvStateError, Info, LabelScheme, Labels, ObsRange,
+    goal_direction, layout, maze_labels, Env, EnvSpec, EnvStateError, Info, LabelScheme, Labels,
     Step, MAX_HORIZON, MAX_WEIGHT,
 };
 use crate::check::{self, InvalidValue};
@@ -115,7 +115,7 @@ pub struct PointMaze {
     /// Walls only, for the lidar's ray casts.
     world: World,
     lidar: Lidar,
-    layout: Vec<ObsRange>,
+    spec: EnvSpec,
     pos: [f32; 2],
     vel: [f32; 2],
     distance: f32,
@@ -134,7 +134,13 @@ impl PointMaze {
             parts.push(("position", 2));
         }
         parts.push(("velocity", 2));
-        let layout = layout(&parts);
+        let spec = EnvSpec {
+            observation_layout: layout(&parts),
+            action_dim: 2,
+            reward_terms: &REWARD_TERMS,
+            horizon: config.horizon,
+            label_schemes: &SCHEMES,
+        };
         let start = maze.start();
         let distance = maze.path_distance(start);
         Self {
@@ -142,7 +148,7 @@ impl PointMaze {
             maze,
             world,
             lidar,
-            layout,
+            spec,
             pos: start,
             vel: [0.0; 2],
             distance,
@@ -216,23 +222,8 @@ fn overlaps(w: &WallBox, p: [f32; 2], r: f32) -> bool {
 }
 
 impl Env for PointMaze {
-    fn observation_dim(&self) -> usize {
-        self.lidar.len() + if self.config.observe_position { 6 } else { 4 }
-    }
-    fn action_dim(&self) -> usize {
-        2
-    }
-    fn observation_layout(&self) -> &[ObsRange] {
-        &self.layout
-    }
-    fn reward_terms(&self) -> &'static [&'static str] {
-        &REWARD_TERMS
-    }
-    fn horizon(&self) -> usize {
-        self.config.horizon
-    }
-    fn label_schemes(&self) -> &'static [LabelScheme] {
-        &SCHEMES
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
     }
 
     fn labels(&self) -> Labels {
