@@ -399,6 +399,8 @@ impl Run {
         let ck = read_checkpoint(&path)?;
         let theirs = TrainConfig::from_toml_str(&ck.config, &path.display().to_string());
         match theirs {
+            // The same experiment needs no task loaded to tell (a missing maze file is then
+            // reported as itself, below).
             Ok(c) if c.same_experiment(&config) => {}
             Ok(c) if config.continues(&c) => tracing::info!(
                 "{}: the run ({}, {} task(s)) continues as {} ({} task(s), its evaluation)",

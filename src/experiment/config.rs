@@ -271,14 +271,7 @@ impl TrainConfig {
     /// which is where a run happens to execute, not what it computes (results are the same
     /// for every thread count).
     pub fn same_experiment(&self, other: &TrainConfig) -> bool {
-        let without_threads = |c: &TrainConfig| {
-            TrainConfig {
-                threads: None,
-                ..c.clone()
-            }
-            .to_toml()
-        };
-        without_threads(self) == without_threads(other)
+        self.compared(false) == other.compared(false)
     }
 
     /// Whether `self` continues the experiment `earlier`: the same in every key but the
@@ -286,29 +279,35 @@ impl TrainConfig {
     /// first (compared as loaded, so a maze named by its path and by its shipped name is
     /// one task). A lifelong run so goes on to new tasks, after its own or during them,
     /// and may start or change its evaluation, which only observes: it acts on its own
-    /// environments and seeds and never changes the training.
+    /// environments and seeds and never changes the training. The same experiment
+    /// ([`TrainConfig::same_experiment`]) continues itself.
     pub fn continues(&self, earlier: &TrainConfig) -> bool {
         let (Ok(mine), Ok(theirs)) = (self.env.load_tasks(), earlier.env.load_tasks()) else {
             return false;
         };
-        if theirs.len() > mine.len() || mine[..theirs.len()] != theirs[..] {
-            return false;
-        }
-        let rest = |c: &TrainConfig| {
-            let mut c = TrainConfig {
-                name: String::new(),
-                threads: None,
-                evaluation: EvaluationConfig::default(),
-                ..c.clone()
-            };
+        theirs.len() <= mine.len()
+            && mine[..theirs.len()] == theirs[..]
+            && self.compared(true) == earlier.compared(true)
+    }
+
+    /// The configuration as TOML without the keys an experiment's identity ignores: the
+    /// thread count always; with `continuing`, also the name, the evaluation and the tasks
+    /// ([`TrainConfig::continues`] compares those itself).
+    fn compared(&self, continuing: bool) -> String {
+        let mut c = TrainConfig {
+            threads: None,
+            ..self.clone()
+        };
+        if continuing {
+            c.name.clear();
+            c.evaluation = EvaluationConfig::default();
             match &mut c.env {
                 EnvConfig::PointMaze { tasks, .. }
                 | EnvConfig::AntMaze { tasks, .. }
                 | EnvConfig::PickPlace { tasks, .. } => tasks.clear(),
             }
-            c.to_toml()
-        };
-        rest(self) == rest(earlier)
+        }
+        c.to_toml()
     }
 
     /// Checks values that parse but cannot run; the error names `file` and the key.
