@@ -425,8 +425,7 @@ impl Run {
                 "networks do not fit the environment's observation and action sizes",
             ));
         }
-        let mut agent = ck.agent;
-        agent.config = config.agent.clone();
+        let agent = ck.agent.restored(config.agent.clone());
         let mut run = Self {
             config,
             dir: dir.to_path_buf(),
@@ -1028,8 +1027,7 @@ pub fn load_checkpoint(path: &Path) -> Result<(TrainConfig, Agent), RunError> {
     };
     let ck = read_checkpoint(&file)?;
     let config = TrainConfig::from_toml_str(&ck.config, &file.display().to_string())?;
-    let mut agent = ck.agent;
-    agent.config = config.agent.clone();
+    let agent = ck.agent.restored(config.agent.clone());
     Ok((config, agent))
 }
 

@@ -1080,11 +1080,11 @@ fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
     assert_eq!(run.state().tasks.len(), 1);
     let learned = Learned::load(&dir.join("primitives.json"), 10, 2).unwrap();
     assert_eq!(learned.nets.len(), 4);
-    assert_eq!(run.agent().learned_primitives.as_ref(), Some(&learned));
+    assert_eq!(run.agent().learned_primitives(), Some(&learned));
     drop(run);
     // The stored configuration is the one given; resuming the finished run works.
     let resumed = Run::resume(config, &dir).unwrap();
-    assert_eq!(resumed.agent().learned_primitives.as_ref(), Some(&learned));
+    assert_eq!(resumed.agent().learned_primitives(), Some(&learned));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

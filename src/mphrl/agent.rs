@@ -10,8 +10,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::gating::{self, GatingController, Posterior};
-use super::model_primitive::{HandDesigned, Learned, ModelPrimitives, Transitions};
+use super::gating::{self, GatingConfig, GatingController, GatingMode, Posterior};
+use super::model_primitive::{
+    HandDesigned, Learned, ModelPrimitives, Primitives, PrimitivesConfig, Transitions,
+};
 use super::policy::{mixture, MixturePolicy};
 use super::ppo::{self, gae, gather_columns, PpoBatch, PpoConfig, PpoLearner, PpoStats, Rollout};
 use crate::check::{self, InvalidValue};
@@ -29,76 +31,6 @@ pub enum Method {
     Mphrl,
     /// A single Gaussian policy (the paper's baseline).
     Ppo,
-}
-
-/// How the mixture weights are chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GatingMode {
-    /// The gating controller's probabilities (the paper).
-    Soft,
-    /// A one-hot of the gating controller's most probable primitive.
-    Hard,
-    /// A one-hot of the true region label (the oracle ablation; the controller still trains).
-    Oracle,
-}
-
-/// Which model primitives score the transitions.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum PrimitivesConfig {
-    /// Noisy copies of the true next state (the paper's controlled experiments).
-    HandDesigned {
-        /// σ inside the primitive's region.
-        sigma_inside: f32,
-        /// σ outside it.
-        sigma_outside: f32,
-    },
-    /// Learned prediction networks (`mphrl learn-primitives` writes a file of them).
-    Learned {
-        /// The primitives file; none: the run learns them first into its directory's
-        /// `primitives.json` (the learned-primitives experiment), with `learn`.
-        #[serde(default)]
-        file: Option<std::path::PathBuf>,
-        /// How a run learns them when `file` is none.
-        #[serde(default)]
-        learn: Box<super::model_primitive::LearnPrimitivesConfig>,
-    },
-}
-
-/// The gating controller's hyperparameters and switches.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GatingConfig {
-    /// Soft (paper), hard or oracle mixture weights.
-    pub mode: GatingMode,
-    /// Decoupled (Eq. 8, paper) or coupled (Eq. 1) posterior.
-    pub posterior: Posterior,
-    /// Hidden layer sizes.
-    pub hidden: Vec<usize>,
-    /// Base learning rate on the source (first) task: one full-batch step per iteration.
-    pub lr_source: f32,
-    /// Base learning rate on later tasks.
-    pub lr_target: f32,
-    /// Passes over the batch (in PPO-sized minibatches) per iteration on later tasks.
-    pub epochs_target: usize,
-    /// The authors' safety filter on later tasks: samples whose gating cross-entropy is at
-    /// least this are left out of the subpolicy update (`None`: off).
-    pub safety_filter: Option<f32>,
-}
-
-impl Default for GatingConfig {
-    fn default() -> Self {
-        Self {
-            mode: GatingMode::Soft,
-            posterior: Posterior::Decoupled,
-            hidden: vec![64, 64],
-            lr_source: 1e-3,
-            lr_target: 3e-3,
-            epochs_target: 10,
-            safety_filter: Some(20.0),
-        }
-    }
 }
 
 /// Everything that defines the agent.
@@ -137,38 +69,6 @@ impl Default for AgentConfig {
             gating: GatingConfig::default(),
             ppo: PpoConfig::default(),
             normalizer: NormalizerConfig::default(),
-        }
-    }
-}
-
-impl PrimitivesConfig {
-    /// Checks every field's range (the key and range are in the error).
-    pub fn validate(&self) -> Result<(), InvalidValue> {
-        match self {
-            PrimitivesConfig::HandDesigned {
-                sigma_inside,
-                sigma_outside,
-            } => {
-                check::in_range("sigma_inside", *sigma_inside, 0.0, 100.0)?;
-                check::in_range("sigma_outside", *sigma_outside, 0.0, 100.0)
-            }
-            PrimitivesConfig::Learned { learn, .. } => {
-                learn.validate().map_err(|e| e.within("learn"))
-            }
-        }
-    }
-}
-
-impl GatingConfig {
-    /// Checks every field's range (the key and range are in the error).
-    pub fn validate(&self) -> Result<(), InvalidValue> {
-        check::layer_sizes("hidden", &self.hidden)?;
-        check::in_range("lr_source", self.lr_source, 0.0, 1.0)?;
-        check::in_range("lr_target", self.lr_target, 0.0, 1.0)?;
-        check::in_range("epochs_target", self.epochs_target, 1, 1000)?;
-        match self.safety_filter {
-            Some(f) => check::positive("safety_filter", f, 1e6),
-            None => Ok(()),
         }
     }
 }
@@ -308,8 +208,10 @@ pub struct Agent {
     pub value_opt: Adam,
     /// Adam of the gating controller.
     pub gating_opt: Option<Adam>,
-    /// Learned model primitives, when configured (loaded once).
-    pub learned_primitives: Option<Learned>,
+    /// The model primitives (MPHRL only), built once. A checkpoint holds learned ones;
+    /// hand-designed ones are their configuration, rebuilt by [`Agent::restored`].
+    #[serde(with = "learned_in_checkpoint")]
+    pub primitives: Option<Primitives>,
     /// Random streams.
     pub rngs: AgentRngs,
 }
@@ -361,31 +263,15 @@ impl Agent {
         let k = config.num_subpolicies();
         let policy =
             MixturePolicy::new(k, obs_dim, act_dim, &config.policy_hidden, &mut rngs.init)?;
-        let learned_primitives = match (&config.method, &config.primitives) {
-            (Method::Mphrl, PrimitivesConfig::Learned { file, .. }) => {
-                let file = file.as_ref().ok_or(AgentError::PrimitivesNotLearned)?;
-                let l = Learned::load(file, obs_dim, act_dim)?;
-                if l.nets.len() != k {
-                    return Err(AgentError::PrimitiveCount {
-                        file: file.display().to_string(),
-                        found: l.nets.len(),
-                        expected: k,
-                        scheme: config.labels,
-                    });
-                }
-                Some(l)
-            }
-            _ => None,
+        let primitives = match config.method {
+            Method::Mphrl => Some(build_primitives(&config, obs_dim, act_dim)?),
+            Method::Ppo => None,
         };
         let value_sizes: Vec<usize> = std::iter::once(obs_dim)
             .chain(config.value_hidden.iter().copied())
             .chain(std::iter::once(1))
             .collect();
-        let adam = AdamConfig {
-            eps: config.ppo.adam_eps,
-            max_grad_norm: config.ppo.max_grad_norm,
-            ..AdamConfig::default()
-        };
+        let adam = adam_config(&config.ppo);
         let mut agent = Self {
             obs_dim,
             act_dim,
@@ -404,7 +290,7 @@ impl Agent {
             gating_opt: None,
             normalizer: RunningNormalizer::new(obs_dim, config.normalizer)?,
             next_state_stats: super::model_primitive::next_state_stats(obs_dim)?,
-            learned_primitives,
+            primitives,
             rngs,
             config,
         };
@@ -412,16 +298,30 @@ impl Agent {
         Ok(agent)
     }
 
+    /// An agent read from a checkpoint, given the configuration of its run (which the
+    /// checkpoint holds apart): its hand-designed primitives are rebuilt from it; learned
+    /// ones come with the checkpoint.
+    pub fn restored(mut self, config: AgentConfig) -> Self {
+        if let (Method::Mphrl, PrimitivesConfig::HandDesigned { .. }) =
+            (config.method, &config.primitives)
+        {
+            self.primitives = Some(Primitives::HandDesigned(hand_designed(&config)));
+        }
+        self.config = config;
+        self
+    }
+
+    /// The learned model primitives, when the agent has them.
+    pub fn learned_primitives(&self) -> Option<&Learned> {
+        self.primitives.as_ref().and_then(Primitives::learned)
+    }
+
     /// RESET of Algorithm 2: re-initializes the value baseline, the observation
     /// normalizer, the optimizers and (if `reset_gating`) the gating controller and its
     /// target; the subpolicies are kept.
     pub fn reset_task_parts(&mut self, reset_gating: bool) -> Result<(), AgentError> {
         let c = &self.config;
-        let adam = AdamConfig {
-            eps: c.ppo.adam_eps,
-            max_grad_norm: c.ppo.max_grad_norm,
-            ..AdamConfig::default()
-        };
+        let adam = adam_config(&c.ppo);
         let sizes = self.value.sizes().to_vec();
         self.value = Mlp::new(&sizes, Init::NormC(1.0), &mut self.rngs.init)?;
         self.value_opt = Adam::new(self.value.num_params(), adam)?;
@@ -591,23 +491,73 @@ impl Agent {
         cache.output().iter().copied().collect()
     }
 
-    /// One update (the optimization lines of Algorithm 1) from `rollout`.
+    /// One update from `rollout`: the lines of Algorithm 1 after the rollout, each a stage
+    /// below.
     pub fn update(
         &mut self,
         rollout: &Rollout,
         episodes: &[EpisodeSummary],
         progress: TaskProgress,
     ) -> IterationStats {
-        let m = rollout.len();
-        let c = self.config.clone();
-        let k = c.num_subpolicies();
         let frac = progress.timesteps as f32 / progress.budget.max(1) as f32;
-        let lr_mult = (1.0 - frac).max(c.ppo.anneal_floor);
+        let lr_mult = (1.0 - frac).max(self.config.ppo.anneal_floor);
         let gating_mult = (1.0 - frac).max(0.0);
 
-        // Values with the statistics the policy acted with, then GAE.
-        let x_old = self.normalize_matrix(&rollout.obs);
-        let values = self.values(&x_old);
+        // "Compute advantage estimates", with the statistics the policy acted with.
+        let advantages = self.advantages(rollout);
+        // The normalizer and Σ learn from this batch before the gradient steps (the
+        // authors' order); old log-probabilities are evaluated with the new statistics.
+        self.normalizer.update(rollout.obs.as_slice());
+        self.next_state_stats.update(rollout.next_obs.as_slice());
+        let x = self.normalize_matrix(&rollout.obs);
+        let weights = self.mixture_weights(&x, &rollout.labels);
+        let mut densities = Densities::default();
+        let old_log_pi = self.mixture_log_probs(&x, &rollout.actions, &weights, &mut densities);
+        // The posterior over model primitives (decoupled: before the PPO step).
+        let mut posterior = self.posterior(rollout, &x);
+        let mask = self.safety_filter(&weights, posterior.as_ref(), progress.source_task);
+        // "Optimize L^PG wrt θ_1..θ_K" and "Optimize L^BL wrt ψ".
+        let ppo_stats = self.ppo_step(
+            &PpoBatch {
+                x: &x,
+                actions: &rollout.actions,
+                log_gating: &weights.log_g,
+                old_log_pi: &old_log_pi,
+                advantages: &advantages.advantages,
+                returns: &advantages.returns,
+                values: &advantages.values,
+                policy_mask: mask.as_deref(),
+            },
+            lr_mult,
+        );
+        // "Optimize L^GC wrt φ".
+        let gating_loss = match posterior.as_mut() {
+            Some(p) => self.gating_step(
+                &x,
+                &rollout.actions,
+                p,
+                &mut densities,
+                progress.source_task,
+                gating_mult,
+            ),
+            None => f32::NAN,
+        };
+        iteration_stats(
+            episodes,
+            rollout,
+            ppo_stats,
+            gating_loss,
+            weights.accuracy,
+            lr_mult,
+        )
+    }
+
+    /// The value baseline's predictions of the rollout's states and GAE(γ, λ) from them,
+    /// bootstrapping from the next state where an actor's stretch ends without a
+    /// termination (a time limit or the rollout's end).
+    fn advantages(&self, rollout: &Rollout) -> Advantages {
+        let m = rollout.len();
+        let values = self.values(&self.normalize_matrix(&rollout.obs));
         let boot: Vec<usize> = (0..m)
             .filter(|&i| rollout.truncated[i] || (i + 1) % rollout.steps == 0)
             .filter(|&i| !rollout.terminated[i])
@@ -621,97 +571,113 @@ impl Agent {
                 next_values[i] = v;
             }
         }
-        let (advantages, returns) = gae(rollout, &values, &next_values, c.ppo.gamma, c.ppo.lambda);
-
-        // The normalizer and Σ learn from this batch before the gradient steps (the
-        // authors' order); old log-probabilities are re-evaluated with the new statistics.
-        self.normalizer.update(rollout.obs.as_slice());
-        self.next_state_stats.update(rollout.next_obs.as_slice());
-        let x = self.normalize_matrix(&rollout.obs);
-
-        // Mixture weights used by PPO (fixed during its epochs).
-        let mut log_g = DMatrix::zeros(k, m);
-        let mut gating_cache = MlpCache::default();
-        if let Some(g) = &self.gating {
-            gating::log_probs(&g.net, &x, &mut gating_cache, &mut log_g);
-            match c.gating.mode {
-                GatingMode::Soft => {}
-                GatingMode::Hard => hard_columns(&mut log_g, None),
-                GatingMode::Oracle => hard_columns(&mut log_g, Some(&rollout.labels)),
-            }
+        let ppo = &self.config.ppo;
+        let (advantages, returns) = gae(rollout, &values, &next_values, ppo.gamma, ppo.lambda);
+        Advantages {
+            values,
+            advantages,
+            returns,
         }
-        let gating_accuracy = match &self.gating {
-            Some(_) => accuracy(&log_g, &rollout.labels),
+    }
+
+    /// The mixture weights PPO uses (fixed during its epochs): the gating controller's
+    /// log-probabilities of the normalized states `x`, made one-hot in the hard and oracle
+    /// modes; zeros (one subpolicy) for the PPO baseline.
+    fn mixture_weights(&self, x: &DMatrix<f32>, labels: &DMatrix<f32>) -> MixtureWeights {
+        let mut log_g = DMatrix::zeros(self.config.num_subpolicies(), x.ncols());
+        let mut cache = MlpCache::default();
+        let accuracy = match &self.gating {
+            Some(g) => {
+                gating::log_probs(&g.net, x, &mut cache, &mut log_g);
+                match self.config.gating.mode {
+                    GatingMode::Soft => {}
+                    GatingMode::Hard => hard_columns(&mut log_g, None),
+                    GatingMode::Oracle => hard_columns(&mut log_g, Some(labels)),
+                }
+                accuracy(&log_g, labels)
+            }
             None => f32::NAN,
         };
-        let mut caches = Vec::new();
-        let mut log_n = DMatrix::zeros(0, 0);
-        let mut old_log_pi = Vec::new();
-        let mut resp = DMatrix::zeros(0, 0);
-        self.policy
-            .log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
-        mixture(&log_g, &log_n, &mut old_log_pi, &mut resp);
-
-        // Posterior over model primitives (decoupled: before the PPO update).
-        let mut log_lik = DMatrix::zeros(0, 0);
-        let mut log_prior = DMatrix::zeros(0, 0);
-        let mut post = DMatrix::zeros(0, 0);
-        if let Some(g) = &self.gating {
-            let t = Transitions {
-                obs: &rollout.obs,
-                actions: &rollout.actions,
-                next_obs: &rollout.next_obs,
-                labels: &rollout.labels,
-            };
-            let std = self.next_state_stats.std().to_vec();
-            match &self.learned_primitives {
-                Some(l) => l.log_likelihoods(&t, &std, &mut self.rngs.noise, &mut log_lik),
-                None => {
-                    let PrimitivesConfig::HandDesigned {
-                        sigma_inside,
-                        sigma_outside,
-                    } = c.primitives
-                    else {
-                        unreachable!("learned primitives are loaded at construction")
-                    };
-                    HandDesigned {
-                        k,
-                        sigma_inside,
-                        sigma_outside,
-                    }
-                    .log_likelihoods(
-                        &t,
-                        &std,
-                        &mut self.rngs.noise,
-                        &mut log_lik,
-                    )
-                }
-            }
-            gating::log_probs(&g.target, &x, &mut MlpCache::default(), &mut log_prior);
-            gating::posterior(&log_prior, &log_lik, None, &mut post);
+        MixtureWeights {
+            log_g,
+            cache,
+            accuracy,
         }
+    }
 
-        // Safety filter (later tasks): leave out samples the gating controller gets badly wrong.
-        let mask: Option<Vec<bool>> = match (&self.gating, c.gating.safety_filter) {
-            (Some(_), Some(limit)) if !progress.source_task => {
-                let logits = gating_cache.output();
-                Some(
-                    (0..m)
-                        .map(|i| {
-                            categorical::cross_entropy(
-                                logits.column(i).as_slice(),
-                                post.column(i).as_slice(),
-                            ) < limit
-                        })
-                        .collect(),
-                )
-            }
-            _ => None,
+    /// log π(a|s) of the mixture for every sample, leaving the subpolicies' densities in
+    /// `densities`.
+    fn mixture_log_probs(
+        &self,
+        x: &DMatrix<f32>,
+        actions: &DMatrix<f32>,
+        weights: &MixtureWeights,
+        densities: &mut Densities,
+    ) -> Vec<f32> {
+        let (mut log_pi, mut resp) = (Vec::new(), DMatrix::zeros(0, 0));
+        self.policy
+            .log_densities(x, actions, &mut densities.caches, &mut densities.log_n);
+        mixture(&weights.log_g, &densities.log_n, &mut log_pi, &mut resp);
+        log_pi
+    }
+
+    /// The posterior over model primitives (Eq. 8) of every transition, from the target
+    /// gating controller's prior and the primitives' likelihoods; none for the PPO baseline.
+    fn posterior(&mut self, rollout: &Rollout, x: &DMatrix<f32>) -> Option<PrimitivePosterior> {
+        let (Some(g), Some(primitives)) = (&self.gating, &self.primitives) else {
+            return None;
         };
+        let t = Transitions {
+            obs: &rollout.obs,
+            actions: &rollout.actions,
+            next_obs: &rollout.next_obs,
+            labels: &rollout.labels,
+        };
+        let mut p = PrimitivePosterior {
+            log_lik: DMatrix::zeros(0, 0),
+            log_prior: DMatrix::zeros(0, 0),
+            post: DMatrix::zeros(0, 0),
+        };
+        let std = self.next_state_stats.std();
+        primitives.log_likelihoods(&t, std, &mut self.rngs.noise, &mut p.log_lik);
+        gating::log_probs(&g.target, x, &mut MlpCache::default(), &mut p.log_prior);
+        gating::posterior(&p.log_prior, &p.log_lik, None, &mut p.post);
+        Some(p)
+    }
 
-        let lr = c.ppo.lr * lr_mult;
-        let clip = c.ppo.clip * lr_mult;
-        let ppo_stats = ppo::update(
+    /// The authors' safety filter on later tasks: which samples the subpolicy update keeps
+    /// (those whose gating cross-entropy against the posterior is below the limit); none
+    /// keeps all.
+    fn safety_filter(
+        &self,
+        weights: &MixtureWeights,
+        posterior: Option<&PrimitivePosterior>,
+        source_task: bool,
+    ) -> Option<Vec<bool>> {
+        let (Some(p), Some(limit)) = (posterior, self.config.gating.safety_filter) else {
+            return None;
+        };
+        if source_task {
+            return None;
+        }
+        let logits = weights.cache.output();
+        Some(
+            (0..logits.ncols())
+                .map(|i| {
+                    categorical::cross_entropy(
+                        logits.column(i).as_slice(),
+                        p.post.column(i).as_slice(),
+                    ) < limit
+                })
+                .collect(),
+        )
+    }
+
+    /// PPO's epochs over the subpolicies (L^PG) and the value baseline (L^BL), with the
+    /// learning rate and the clip range annealed by `lr_mult`.
+    fn ppo_step(&mut self, batch: &PpoBatch<'_>, lr_mult: f32) -> PpoStats {
+        let ppo = &self.config.ppo;
+        ppo::update(
             &mut PpoLearner {
                 policy: &mut self.policy,
                 policy_opt: &mut self.policy_opt,
@@ -719,92 +685,147 @@ impl Agent {
                 value: &mut self.value,
                 value_opt: &mut self.value_opt,
             },
-            &PpoBatch {
-                x: &x,
-                actions: &rollout.actions,
-                log_gating: &log_g,
-                old_log_pi: &old_log_pi,
-                advantages: &advantages,
-                returns: &returns,
-                values: &values,
-                policy_mask: mask.as_deref(),
-            },
-            &c.ppo,
-            lr,
-            clip,
+            batch,
+            ppo,
+            ppo.lr * lr_mult,
+            ppo.clip * lr_mult,
             &mut self.rngs.shuffle,
-        );
+        )
+    }
 
-        // Gating controller: cross-entropy against the posterior, then refresh the target.
-        let mut gating_loss = f32::NAN;
-        if let (Some(g), Some(opt)) = (self.gating.as_mut(), self.gating_opt.as_mut()) {
-            if c.gating.posterior == Posterior::Coupled {
-                // Eq. 1 with the just-updated subpolicies (the authors' `stable_old`).
-                self.policy
-                    .log_densities(&x, &rollout.actions, &mut caches, &mut log_n);
-                gating::posterior(&log_prior, &log_lik, Some(&log_n), &mut post);
-            }
-            let mut grad = vec![0.0; g.net.num_params()];
-            let mut d_logits = DMatrix::zeros(0, 0);
-            let mut cache = MlpCache::default();
-            if progress.source_task {
-                let lr = c.gating.lr_source * gating_mult;
-                g.net.forward(&x, &mut cache);
-                gating_loss =
-                    gating::cross_entropy_step(&g.net, &mut cache, &post, &mut grad, &mut d_logits);
-                opt.step(g.net.params_mut(), &grad, lr);
-            } else {
-                let lr = c.gating.lr_target * gating_mult;
-                let mb = c.ppo.minibatch_size().min(m);
-                let mut order: Vec<usize> = (0..m).collect();
-                let (mut xb, mut tb) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
-                let (mut total, mut steps) = (0.0, 0);
-                for _ in 0..c.gating.epochs_target {
-                    order.shuffle(&mut self.rngs.shuffle);
-                    for idx in order.chunks_exact(mb) {
-                        gather_columns(&x, idx, &mut xb);
-                        gather_columns(&post, idx, &mut tb);
-                        grad.fill(0.0);
-                        g.net.forward(&xb, &mut cache);
-                        total += gating::cross_entropy_step(
-                            &g.net,
-                            &mut cache,
-                            &tb,
-                            &mut grad,
-                            &mut d_logits,
-                        );
-                        steps += 1;
-                        opt.step(g.net.params_mut(), &grad, lr);
-                    }
-                }
-                gating_loss = total / steps.max(1) as f32;
-            }
-            g.refresh_target();
-        }
-
-        let ended = episodes.len();
-        let mean = |f: &dyn Fn(&EpisodeSummary) -> f32| {
-            if ended == 0 {
-                f32::NAN
-            } else {
-                episodes.iter().map(f).sum::<f32>() / ended as f32
-            }
+    /// The gating controller's cross-entropy against the posterior (L^GC): one full-batch
+    /// step on the source task, `epochs_target` passes of minibatches on later ones, at a
+    /// rate annealed by `gating_mult`; then the target copy is refreshed. The coupled
+    /// posterior (Eq. 1) is recomputed first with the just-updated subpolicies. Returns the
+    /// mean loss.
+    fn gating_step(
+        &mut self,
+        x: &DMatrix<f32>,
+        actions: &DMatrix<f32>,
+        p: &mut PrimitivePosterior,
+        densities: &mut Densities,
+        source_task: bool,
+        gating_mult: f32,
+    ) -> f32 {
+        let (Some(g), Some(opt)) = (self.gating.as_mut(), self.gating_opt.as_mut()) else {
+            return f32::NAN;
         };
-        IterationStats {
-            episodes: ended,
-            success_rate: if ended == 0 {
-                0.0
-            } else {
-                mean(&|e| e.success as u8 as f32)
-            },
-            mean_return: mean(&|e| e.episode_return),
-            mean_length: mean(&|e| e.length as f32),
-            ppo: ppo_stats,
-            gating_loss,
-            gating_accuracy,
-            lr_mult,
-            reward_terms: rollout.reward_terms,
+        let c = &self.config.gating;
+        if c.posterior == Posterior::Coupled {
+            // The authors' `stable_old`: π_k(a|s) after the PPO step.
+            self.policy
+                .log_densities(x, actions, &mut densities.caches, &mut densities.log_n);
+            gating::posterior(
+                &p.log_prior,
+                &p.log_lik,
+                Some(&densities.log_n),
+                &mut p.post,
+            );
         }
+        let mut grad = vec![0.0; g.net.num_params()];
+        let mut d_logits = DMatrix::zeros(0, 0);
+        let mut cache = MlpCache::default();
+        let loss = if source_task {
+            g.net.forward(x, &mut cache);
+            let loss =
+                gating::cross_entropy_step(&g.net, &mut cache, &p.post, &mut grad, &mut d_logits);
+            opt.step(g.net.params_mut(), &grad, c.lr_source * gating_mult);
+            loss
+        } else {
+            let m = x.ncols();
+            let mb = self.config.ppo.minibatch_size().min(m);
+            let mut order: Vec<usize> = (0..m).collect();
+            let (mut xb, mut tb) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+            let (mut total, mut steps) = (0.0, 0);
+            for _ in 0..c.epochs_target {
+                order.shuffle(&mut self.rngs.shuffle);
+                for idx in order.chunks_exact(mb) {
+                    gather_columns(x, idx, &mut xb);
+                    gather_columns(&p.post, idx, &mut tb);
+                    grad.fill(0.0);
+                    g.net.forward(&xb, &mut cache);
+                    total += gating::cross_entropy_step(
+                        &g.net,
+                        &mut cache,
+                        &tb,
+                        &mut grad,
+                        &mut d_logits,
+                    );
+                    steps += 1;
+                    opt.step(g.net.params_mut(), &grad, c.lr_target * gating_mult);
+                }
+            }
+            total / steps.max(1) as f32
+        };
+        g.refresh_target();
+        loss
+    }
+}
+
+/// The value baseline's predictions V(s) of a rollout's states, the advantages Â and the
+/// returns (targets of L^BL), one per sample.
+struct Advantages {
+    values: Vec<f32>,
+    advantages: Vec<f32>,
+    returns: Vec<f32>,
+}
+
+/// The mixture weights of a batch, `K × n` log-probabilities, with the gating network's
+/// forward pass they came from (its logits feed the safety filter) and the fraction of
+/// samples whose most probable primitive is the true label.
+struct MixtureWeights {
+    log_g: DMatrix<f32>,
+    cache: MlpCache,
+    accuracy: f32,
+}
+
+/// The subpolicies' log-densities log π_k(a|s) (`K × n`) and their forward passes.
+#[derive(Default)]
+struct Densities {
+    caches: Vec<MlpCache>,
+    log_n: DMatrix<f32>,
+}
+
+/// The posterior over model primitives of a batch (`K × n` each): the primitives' log
+/// likelihoods, the target controller's log prior and the normalized posterior.
+struct PrimitivePosterior {
+    log_lik: DMatrix<f32>,
+    log_prior: DMatrix<f32>,
+    post: DMatrix<f32>,
+}
+
+/// The iteration's figures: its ended episodes' success, return and length, and the
+/// update's health numbers.
+fn iteration_stats(
+    episodes: &[EpisodeSummary],
+    rollout: &Rollout,
+    ppo: PpoStats,
+    gating_loss: f32,
+    gating_accuracy: f32,
+    lr_mult: f32,
+) -> IterationStats {
+    let ended = episodes.len();
+    let mean = |f: &dyn Fn(&EpisodeSummary) -> f32| {
+        if ended == 0 {
+            f32::NAN
+        } else {
+            episodes.iter().map(f).sum::<f32>() / ended as f32
+        }
+    };
+    IterationStats {
+        episodes: ended,
+        success_rate: if ended == 0 {
+            0.0
+        } else {
+            mean(&|e| e.success as u8 as f32)
+        },
+        mean_return: mean(&|e| e.episode_return),
+        mean_length: mean(&|e| e.length as f32),
+        ppo,
+        gating_loss,
+        gating_accuracy,
+        lr_mult,
+        reward_terms: rollout.reward_terms,
     }
 }
 
@@ -909,6 +930,72 @@ impl Agent {
             mode: self.config.gating.mode,
             scheme: self.config.labels,
         }
+    }
+}
+
+/// Adam with PPO's ε and gradient-norm clip (every network of the agent).
+fn adam_config(ppo: &PpoConfig) -> AdamConfig {
+    AdamConfig {
+        eps: ppo.adam_eps,
+        max_grad_norm: ppo.max_grad_norm,
+        ..AdamConfig::default()
+    }
+}
+
+/// The hand-designed primitives of an MPHRL configuration whose primitives are
+/// hand-designed, one per label of its scheme.
+fn hand_designed(config: &AgentConfig) -> HandDesigned {
+    let PrimitivesConfig::HandDesigned {
+        sigma_inside,
+        sigma_outside,
+    } = config.primitives
+    else {
+        unreachable!("called for hand-designed primitives only")
+    };
+    HandDesigned {
+        k: config.num_subpolicies(),
+        sigma_inside,
+        sigma_outside,
+    }
+}
+
+/// The configured model primitives of an MPHRL agent: hand-designed, or learned ones
+/// loaded from their file (which must hold one network per label, for these sizes).
+fn build_primitives(
+    config: &AgentConfig,
+    obs_dim: usize,
+    act_dim: usize,
+) -> Result<Primitives, AgentError> {
+    let PrimitivesConfig::Learned { file, .. } = &config.primitives else {
+        return Ok(Primitives::HandDesigned(hand_designed(config)));
+    };
+    let file = file.as_ref().ok_or(AgentError::PrimitivesNotLearned)?;
+    let learned = Learned::load(file, obs_dim, act_dim)?;
+    let k = config.num_subpolicies();
+    if learned.nets.len() != k {
+        return Err(AgentError::PrimitiveCount {
+            file: file.display().to_string(),
+            found: learned.nets.len(),
+            expected: k,
+            scheme: config.labels,
+        });
+    }
+    Ok(Primitives::Learned(learned))
+}
+
+/// A checkpoint's model primitives: the learned networks (`Option<Learned>`, the format
+/// checkpoints have always had), none for hand-designed ones.
+mod learned_in_checkpoint {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{Learned, Primitives};
+
+    pub fn serialize<S: Serializer>(p: &Option<Primitives>, s: S) -> Result<S::Ok, S::Error> {
+        p.as_ref().and_then(Primitives::learned).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Primitives>, D::Error> {
+        Ok(Option::<Learned>::deserialize(d)?.map(Primitives::Learned))
     }
 }
 

@@ -9,6 +9,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::policy::resize;
+use crate::check::{self, InvalidValue};
 use crate::nn::{categorical, Init, Mlp, MlpCache, MlpWorkspace, NnError};
 
 /// Which posterior the gating controller is trained towards.
@@ -19,6 +20,67 @@ pub enum Posterior {
     Decoupled,
     /// Eq. 1: P(M_k|s) · π_k(a|s) · T̂(s'|s, a, M_k) (the coupling ablation).
     Coupled,
+}
+
+/// How the mixture weights are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GatingMode {
+    /// The gating controller's probabilities (the paper).
+    Soft,
+    /// A one-hot of the gating controller's most probable primitive.
+    Hard,
+    /// A one-hot of the true region label (the oracle ablation; the controller still trains).
+    Oracle,
+}
+
+/// The gating controller's hyperparameters and switches.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GatingConfig {
+    /// Soft (paper), hard or oracle mixture weights.
+    pub mode: GatingMode,
+    /// Decoupled (Eq. 8, paper) or coupled (Eq. 1) posterior.
+    pub posterior: Posterior,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Base learning rate on the source (first) task: one full-batch step per iteration.
+    pub lr_source: f32,
+    /// Base learning rate on later tasks.
+    pub lr_target: f32,
+    /// Passes over the batch (in PPO-sized minibatches) per iteration on later tasks.
+    pub epochs_target: usize,
+    /// The authors' safety filter on later tasks: samples whose gating cross-entropy is at
+    /// least this are left out of the subpolicy update (`None`: off).
+    pub safety_filter: Option<f32>,
+}
+
+impl Default for GatingConfig {
+    fn default() -> Self {
+        Self {
+            mode: GatingMode::Soft,
+            posterior: Posterior::Decoupled,
+            hidden: vec![64, 64],
+            lr_source: 1e-3,
+            lr_target: 3e-3,
+            epochs_target: 10,
+            safety_filter: Some(20.0),
+        }
+    }
+}
+
+impl GatingConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::layer_sizes("hidden", &self.hidden)?;
+        check::in_range("lr_source", self.lr_source, 0.0, 1.0)?;
+        check::in_range("lr_target", self.lr_target, 0.0, 1.0)?;
+        check::in_range("epochs_target", self.epochs_target, 1, 1000)?;
+        match self.safety_filter {
+            Some(f) => check::positive("safety_filter", f, 1e6),
+            None => Ok(()),
+        }
+    }
 }
 
 /// The gating controller and its target copy.

@@ -8,11 +8,8 @@ pub mod model_primitive;
 pub mod policy;
 pub mod ppo;
 
-pub use agent::{
-    Agent, AgentConfig, GatingConfig, GatingMode, IterationStats, Method, PrimitivesConfig,
-    TaskProgress,
-};
-pub use gating::{GatingController, Posterior};
-pub use model_primitive::{HandDesigned, Learned, ModelPrimitives};
+pub use agent::{Agent, AgentConfig, IterationStats, Method, TaskProgress};
+pub use gating::{GatingConfig, GatingController, GatingMode, Posterior};
+pub use model_primitive::{HandDesigned, Learned, ModelPrimitives, Primitives, PrimitivesConfig};
 pub use policy::MixturePolicy;
 pub use ppo::{PpoConfig, PpoStats, Rollout};

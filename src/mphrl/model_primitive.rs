@@ -24,6 +24,47 @@ use super::policy::resize;
 use crate::check::{self, InvalidValue};
 use crate::nn::{Init, Mlp, MlpCache, NnError, NormalizerConfig, RunningNormalizer};
 
+/// Which model primitives score the transitions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PrimitivesConfig {
+    /// Noisy copies of the true next state (the paper's controlled experiments).
+    HandDesigned {
+        /// σ inside the primitive's region.
+        sigma_inside: f32,
+        /// σ outside it.
+        sigma_outside: f32,
+    },
+    /// Learned prediction networks (`mphrl learn-primitives` writes a file of them).
+    Learned {
+        /// The primitives file; none: the run learns them first into its directory's
+        /// `primitives.json` (the learned-primitives experiment), with `learn`.
+        #[serde(default)]
+        file: Option<std::path::PathBuf>,
+        /// How a run learns them when `file` is none.
+        #[serde(default)]
+        learn: Box<LearnPrimitivesConfig>,
+    },
+}
+
+impl PrimitivesConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        match self {
+            PrimitivesConfig::HandDesigned {
+                sigma_inside,
+                sigma_outside,
+            } => {
+                check::in_range("sigma_inside", *sigma_inside, 0.0, 100.0)?;
+                check::in_range("sigma_outside", *sigma_outside, 0.0, 100.0)
+            }
+            PrimitivesConfig::Learned { learn, .. } => {
+                learn.validate().map_err(|e| e.within("learn"))
+            }
+        }
+    }
+}
+
 /// The running statistics of next states whose per-dimension std scales every primitive's
 /// likelihood (the paper's Σ, estimated from the experience): unclipped, floored at 1e-3.
 pub fn next_state_stats(obs_dim: usize) -> Result<RunningNormalizer, NnError> {
@@ -122,6 +163,47 @@ impl ModelPrimitives for HandDesigned {
                 });
                 out[(k, i)] = diag_gaussian_log_density(next.iter().copied(), mean, next_std);
             }
+        }
+    }
+}
+
+/// The model primitives an MPHRL agent scores its transitions with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Primitives {
+    /// Noisy copies of the true next state.
+    HandDesigned(HandDesigned),
+    /// Prediction networks.
+    Learned(Learned),
+}
+
+impl Primitives {
+    /// The learned networks, if these are learned primitives.
+    pub fn learned(&self) -> Option<&Learned> {
+        match self {
+            Primitives::Learned(l) => Some(l),
+            Primitives::HandDesigned(_) => None,
+        }
+    }
+}
+
+impl ModelPrimitives for Primitives {
+    fn len(&self) -> usize {
+        match self {
+            Primitives::HandDesigned(h) => h.len(),
+            Primitives::Learned(l) => l.len(),
+        }
+    }
+
+    fn log_likelihoods(
+        &self,
+        t: &Transitions<'_>,
+        next_std: &[f32],
+        rng: &mut ChaCha8Rng,
+        out: &mut DMatrix<f32>,
+    ) {
+        match self {
+            Primitives::HandDesigned(h) => h.log_likelihoods(t, next_std, rng, out),
+            Primitives::Learned(l) => l.log_likelihoods(t, next_std, rng, out),
         }
     }
 }
