@@ -8,7 +8,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::env::{Env, Step};
+use crate::env::releases::Controller;
+use crate::env::{Env, PickPlace, Step};
 use crate::experiment::config::{EnvConfig, Task};
 use crate::mphrl::Agent;
 
@@ -149,5 +150,42 @@ pub fn release_success_rate(releases: [usize; 2]) -> f32 {
         f32::NAN
     } else {
         releases[1] as f32 / all as f32
+    }
+}
+
+/// An agent acting with its stochastic policy, as in training, in the episodes of
+/// [`record_releases`](crate::env::releases::record_releases) (`mphrl releases --run`):
+/// its action noise a ChaCha8 stream of each episode's seed.
+pub struct AgentController<'a> {
+    acting: crate::mphrl::agent::Acting<'a>,
+    scratch: crate::mphrl::agent::ActScratch,
+    rng: ChaCha8Rng,
+}
+
+impl<'a> AgentController<'a> {
+    /// `agent` as a controller.
+    pub fn new(agent: &'a Agent) -> Self {
+        let acting = agent.acting();
+        Self {
+            scratch: acting.scratch(),
+            acting,
+            rng: ChaCha8Rng::seed_from_u64(0),
+        }
+    }
+}
+
+impl Controller for AgentController<'_> {
+    fn reset(&mut self, _env: &PickPlace, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    fn act(&mut self, env: &PickPlace, obs: &[f32], action: &mut [f32]) {
+        self.acting.act(
+            obs,
+            || env.labels(),
+            &mut self.scratch,
+            &mut self.rng,
+            action,
+        );
     }
 }

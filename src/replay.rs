@@ -229,6 +229,12 @@ impl PickPlaceRow {
         }
     }
 
+    /// Whether the episode ended at this step with the task done: no box is current
+    /// (every stage −1) once the last drop is complete.
+    pub fn solved(&self) -> bool {
+        self.done && self.stages.iter().all(|&s| s == -1)
+    }
+
     /// The row as CSV fields, in [`PICK_PLACE_HEADER`] order.
     pub fn fields(&self) -> Vec<String> {
         let mut f = vec![self.time.to_string()];
@@ -275,4 +281,26 @@ pub fn replay_pick_place(
         }
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PickPlaceRow;
+
+    #[test]
+    fn a_pick_place_row_is_solved_when_the_episode_ends_with_no_box_current() {
+        let row = |stages, done| PickPlaceRow {
+            time: 0.0,
+            joint_angles: [0.0; 8],
+            boxes: [[0.0; 3]; 2],
+            stages,
+            reward: 0.0,
+            done,
+        };
+        assert!(row([-1, -1], true).solved());
+        // Ended at the horizon with a box still current, or not ended yet.
+        assert!(!row([-1, 3], true).solved());
+        assert!(!row([0, -1], true).solved());
+        assert!(!row([-1, -1], false).solved());
+    }
 }

@@ -995,7 +995,7 @@ fn pick_place_bad_input_gets_clear_errors() {
 }
 
 #[test]
-fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
+fn a_pick_and_place_run_renders_as_a_side_view_gif_and_reports_its_releases() {
     let dir = scratch("pp-run");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -1032,6 +1032,53 @@ fn render_draws_a_pick_and_place_run_as_a_side_view_gif() {
     stdout(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("subpolicy shares 1:"));
     assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+    // `releases`: the run's agent in its environment, then the scripted expert in it.
+    let text = stdout(&mphrl(&[
+        "releases",
+        "--task",
+        "0",
+        "--run",
+        r,
+        "--episodes",
+        "2",
+    ]));
+    assert!(
+        text.starts_with(&format!(
+            "task-0, the agent of {r}, from the run's start-drop distribution: 2 episodes, "
+        )) && text.contains("\n| box 0 → slot 0, table |"),
+        "{text}"
+    );
+    let text = stdout(&mphrl(&[
+        "releases",
+        "--task",
+        "task-0",
+        "--run",
+        r,
+        "--expert",
+        "--start-drop",
+        "1",
+        "--episodes",
+        "1",
+    ]));
+    assert!(
+        text.starts_with(&format!(
+            "task-0, the scripted expert in the environment of {r}, every episode from drop 1 of 2: 1 episodes, 1 solved"
+        )),
+        "{text}"
+    );
+    let err = stderr(&mphrl(&[
+        "releases",
+        "--task",
+        "0",
+        "--run",
+        r,
+        "--start-drop",
+        "3",
+    ]));
+    assert!(
+        err.contains("--start-drop 3: task-0 has drops 1 to 2"),
+        "{err}"
+    );
     // A maze instead of a task, or a still picture, is a clear error.
     for args in [
         vec!["render", r, "--maze", "mazes/l-maze.toml", "--out", "x.gif"],
@@ -1118,7 +1165,12 @@ fn learn_primitives_writes_four_primitives_that_load_and_rejects_zero_steps() {
         "--out",
         zero.to_str().unwrap(),
     ]);
-    assert!(stderr(&out).contains("--loss l1: expected `weighted` or `unweighted`"));
+    let err = stderr(&out);
+    assert!(
+        err.contains("invalid value 'l1' for '--loss <LOSS>'")
+            && err.contains("[possible values: weighted, unweighted]"),
+        "{err}"
+    );
     assert!(!zero.exists());
 }
 

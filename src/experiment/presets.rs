@@ -48,8 +48,8 @@ impl Preset {
 pub const DEFAULT_PRESET: &str = "quickstart";
 
 /// The body that walks the mazes.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum World {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum World {
     /// The point mass (fast).
     Point,
     /// MuJoCo's ant (the paper).
@@ -57,11 +57,34 @@ enum World {
 }
 
 impl World {
+    /// The prefix of the world's preset names (`point`, `ant`).
     fn prefix(self) -> &'static str {
         match self {
             World::Point => "point",
             World::Ant => "ant",
         }
+    }
+
+    /// The world's PPO schedule.
+    pub fn ppo(self) -> PpoConfig {
+        match self {
+            // Table 1: 16 actors × 2048 steps, minibatches of 256 per actor.
+            World::Ant => PpoConfig::default(),
+            // The point mass learns from far fewer samples: 16 × 256 per iteration.
+            World::Point => PpoConfig {
+                steps_per_actor: 256,
+                minibatch_per_actor: 64,
+                ..PpoConfig::default()
+            },
+        }
+    }
+
+    /// How the world learns corridor primitives: [`LearnPrimitivesConfig`]'s defaults,
+    /// its exploring agent on the world's PPO schedule.
+    pub fn learn_primitives(self) -> LearnPrimitivesConfig {
+        let mut learn = LearnPrimitivesConfig::default();
+        learn.agent.ppo = self.ppo();
+        learn
     }
 }
 
@@ -99,20 +122,6 @@ fn taskset(set: &str, n: usize) -> Vec<String> {
     tasks[..n].to_vec()
 }
 
-/// The PPO schedule of a world.
-fn ppo(world: World) -> PpoConfig {
-    match world {
-        // Table 1: 16 actors × 2048 steps, minibatches of 256 per actor.
-        World::Ant => PpoConfig::default(),
-        // The point mass learns from far fewer samples: 16 × 256 per iteration.
-        World::Point => PpoConfig {
-            steps_per_actor: 256,
-            minibatch_per_actor: 64,
-            ..PpoConfig::default()
-        },
-    }
-}
-
 /// The paper's agent for `method`, K from `labels`.
 fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
     let policy_hidden = match method {
@@ -132,7 +141,7 @@ fn agent(method: Method, labels: LabelScheme, world: World) -> AgentConfig {
         labels,
         policy_hidden,
         gating,
-        ppo: ppo(world),
+        ppo: world.ppo(),
         ..AgentConfig::default()
     }
 }
@@ -458,11 +467,9 @@ static EXPERIMENTS: &[Experiment] = &[
         description: "learned primitives (Fig. 8): learns the 4 primitives on mazes/corridors/ first, then 10-Maze-v2",
         build: |w| {
             let mut c = ten_maze_v2(w, Method::Mphrl);
-            let mut learn = LearnPrimitivesConfig::default();
-            learn.agent.ppo = ppo(w);
             c.agent.primitives = PrimitivesConfig::Learned {
                 file: None,
-                learn: Box::new(learn),
+                learn: Box::new(w.learn_primitives()),
             };
             c
         },

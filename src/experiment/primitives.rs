@@ -1,11 +1,15 @@
 //! Learning the four corridor model primitives (E, N, W, S) on the corridor environments
 //! of `mazes/corridors/` (the paper's Figure 10: three environments per direction), for
-//! `mphrl learn-primitives` and for runs configured with learned primitives and no file.
+//! `mphrl learn-primitives` and for runs configured with learned primitives and no file;
+//! and their held-out score.
+
+use std::fmt;
 
 use nalgebra::DMatrix;
 use rand_chacha::ChaCha8Rng;
 
-use crate::env::{Env, LabelScheme, VecEnv};
+use crate::env::{AntMaze, AntMazeConfig, Env, LabelScheme, PointMaze, PointMazeConfig, VecEnv};
+use crate::experiment::presets::World;
 use crate::maze::{Maze, MazeError};
 use crate::mphrl::model_primitive::{
     learn_primitive, next_state_stats, LearnPrimitivesConfig, Learned, ModelPrimitives, Transitions,
@@ -240,5 +244,262 @@ impl Experience {
             labels: &labels,
         };
         score_primitives(primitives, &t, next_std, rng)
+    }
+}
+
+/// `world`'s environment on `maze` in the world's default configuration
+/// (`PointMazeConfig::default()`, `AntMazeConfig::default()`): where `mphrl
+/// learn-primitives` learns and scores primitives. A run that learns its own learns them in
+/// its configured environment instead.
+pub fn world_env(world: World, maze: Maze) -> Box<dyn Env> {
+    match world {
+        World::Point => Box::new(PointMaze::new(maze, PointMazeConfig::default())),
+        World::Ant => Box::new(AntMaze::new(maze, AntMazeConfig::default())),
+    }
+}
+
+/// The held-out measure of a set of corridor primitives that `mphrl learn-primitives`
+/// prints: [`score_primitives`] on random-action transitions the learning never saw, in the
+/// corridor environments and in mazes. Its scores draw from one stream (the hand-designed
+/// primitives' noise), so they are a function of the seed and of the order they are asked
+/// for in: [`HeldOut::corridors`], then [`HeldOut::mazes`].
+pub struct HeldOut<'a> {
+    build: &'a dyn Fn(Maze) -> Box<dyn Env>,
+    primitives: &'a dyn ModelPrimitives,
+    steps: usize,
+    seed: u64,
+    rng: ChaCha8Rng,
+}
+
+impl<'a> HeldOut<'a> {
+    /// Scores `primitives` in environments built by `build` on `steps` random-action
+    /// transitions per direction (and per maze), episodes seeded by `seed` apart from the
+    /// learning's streams.
+    pub fn new(
+        build: &'a dyn Fn(Maze) -> Box<dyn Env>,
+        primitives: &'a dyn ModelPrimitives,
+        steps: usize,
+        seed: u64,
+    ) -> Self {
+        use rand::SeedableRng;
+        Self {
+            build,
+            primitives,
+            steps,
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The score in the corridor environments ([`corridor_experience`]), and again with
+    /// the goal direction made uninformative ([`Experience::with_uninformative`]): in a
+    /// corridor environment it points along the corridor, a cue a maze does not offer.
+    pub fn corridors(&mut self) -> Result<CorridorScores, LearnError> {
+        let (experience, next_std) =
+            corridor_experience(self.build, self.steps, self.seed ^ 0x4E1D)?;
+        let with_goal_direction = experience.score(self.primitives, &next_std, &mut self.rng);
+        let probe = (self.build)(Maze::shipped(&corridor(DIRECTIONS[0], 1))?);
+        let cue_free = experience.with_uninformative(&goal_direction(&*probe), &mut self.rng);
+        let without_goal_direction = cue_free.score(self.primitives, &next_std, &mut self.rng);
+        Ok(CorridorScores {
+            steps: self.steps,
+            with_goal_direction,
+            without_goal_direction,
+        })
+    }
+
+    /// The score on the states of `mazes` (maze references: shipped names or `.toml`
+    /// files; [`maze_experience`] from each maze's start), labelled by their corridors.
+    pub fn mazes(&mut self, mazes: &[impl AsRef<str>]) -> Result<MazeScore, LearnError> {
+        let (experience, next_std) =
+            maze_experience(self.build, mazes, self.steps, self.seed ^ 0x3A2E)?;
+        Ok(MazeScore {
+            mazes: mazes.len(),
+            steps: self.steps,
+            score: experience.score(self.primitives, &next_std, &mut self.rng),
+        })
+    }
+}
+
+/// [`HeldOut::corridors`]: the corridor environments' scores; its `Display` is the lines
+/// `mphrl learn-primitives` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CorridorScores {
+    /// Random-action transitions per direction.
+    pub steps: usize,
+    /// On the transitions as they are.
+    pub with_goal_direction: PrimitiveScore,
+    /// With the goal direction made uninformative.
+    pub without_goal_direction: PrimitiveScore,
+}
+
+impl fmt::Display for CorridorScores {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (with, without) = (&self.with_goal_direction, &self.without_goal_direction);
+        write!(
+            f,
+            "held-out score ({} random-action steps per direction): the right primitive is the most likely on {:.1} % of states, margin {:.2} nats",
+            self.steps,
+            100.0 * with.accuracy,
+            with.margin
+        )?;
+        per_direction(f, with)?;
+        write!(
+            f,
+            "\nwithout the goal direction (made uninformative): {:.1} % of states, margin {:.2} nats (chance {:.0} %)",
+            100.0 * without.accuracy,
+            without.margin,
+            100.0 / DIRECTIONS.len() as f64
+        )
+    }
+}
+
+/// [`HeldOut::mazes`]: the score in the mazes; its `Display` is the lines `mphrl
+/// learn-primitives` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MazeScore {
+    /// Mazes scored in.
+    pub mazes: usize,
+    /// Random-action transitions per maze.
+    pub steps: usize,
+    /// The score over all of them.
+    pub score: PrimitiveScore,
+}
+
+impl fmt::Display for MazeScore {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "in the {} maze(s) given ({} random-action steps each from the start): {:.1} % of states, margin {:.2} nats",
+            self.mazes,
+            self.steps,
+            100.0 * self.score.accuracy,
+            self.score.margin
+        )?;
+        per_direction(f, &self.score)
+    }
+}
+
+/// The observation indices of `env`'s goal direction (none if it observes none).
+fn goal_direction(env: &dyn Env) -> Vec<usize> {
+    env.observation_layout()
+        .iter()
+        .filter(|r| r.name == "goal_direction")
+        .flat_map(|r| r.range())
+        .collect()
+}
+
+/// One line per direction of `score`: its states, accuracy (%) and margin (nats).
+fn per_direction(f: &mut fmt::Formatter<'_>, score: &PrimitiveScore) -> fmt::Result {
+    for (dir, (n, acc, margin)) in DIRECTIONS.iter().zip(&score.per_label) {
+        write!(
+            f,
+            "\n  {}: {n} states, {:.1} %, margin {margin:.2} nats",
+            dir.to_uppercase(),
+            100.0 * acc
+        )?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mphrl::HandDesigned;
+
+    /// Primitives that know each sample's true next state and region (the labels), so
+    /// they are right on every sample whatever the inputs.
+    const EXACT: HandDesigned = HandDesigned {
+        k: 4,
+        sigma_inside: 0.0,
+        sigma_outside: 0.5,
+    };
+
+    fn score(accuracy: f64, margin: f64) -> PrimitiveScore {
+        PrimitiveScore {
+            per_label: vec![
+                (6000, 0.989, 1.33),
+                (6000, 0.868, 0.62),
+                (5, 1.0, -0.004),
+                (0, 0.0, 0.0),
+            ],
+            accuracy,
+            margin,
+        }
+    }
+
+    #[test]
+    fn the_held_out_scores_print_one_line_per_direction() {
+        let corridors = CorridorScores {
+            steps: 6000,
+            with_goal_direction: score(0.9641, 1.806),
+            without_goal_direction: score(0.37, -1.27),
+        };
+        assert_eq!(
+            corridors.to_string(),
+            "held-out score (6000 random-action steps per direction): the right primitive is \
+             the most likely on 96.4 % of states, margin 1.81 nats\n  \
+             E: 6000 states, 98.9 %, margin 1.33 nats\n  \
+             N: 6000 states, 86.8 %, margin 0.62 nats\n  \
+             W: 5 states, 100.0 %, margin -0.00 nats\n  \
+             S: 0 states, 0.0 %, margin 0.00 nats\n\
+             without the goal direction (made uninformative): 37.0 % of states, margin -1.27 \
+             nats (chance 25 %)"
+        );
+        let mazes = MazeScore {
+            mazes: 2,
+            steps: 500,
+            score: score(0.5, 0.25),
+        };
+        let text = mazes.to_string();
+        assert!(
+            text.starts_with(
+                "in the 2 maze(s) given (500 random-action steps each from the start): 50.0 % \
+                 of states, margin 0.25 nats\n  E: 6000 states"
+            ),
+            "{text}"
+        );
+        assert_eq!(text.lines().count(), 1 + DIRECTIONS.len(), "{text}");
+    }
+
+    #[test]
+    fn the_goal_direction_follows_the_lidar_in_both_worlds() {
+        let maze = || Maze::shipped("corridors/e-1").unwrap();
+        assert_eq!(goal_direction(&*world_env(World::Point, maze())), [4, 5]);
+        assert_eq!(goal_direction(&*world_env(World::Ant, maze())), [4, 5]);
+        // In the east corridor the goal lies east.
+        let mut env = world_env(World::Point, maze());
+        let mut obs = vec![0.0; env.observation_dim()];
+        env.reset(0, &mut obs);
+        assert!(obs[4] > 0.9 && obs[5].abs() < 0.3, "{obs:?}");
+    }
+
+    #[test]
+    fn the_held_out_measure_is_a_function_of_its_seed_and_sees_every_direction() {
+        let build = |m| world_env(World::Point, m);
+        let measure = |seed| {
+            let mut h = HeldOut::new(&build, &EXACT, 60, seed);
+            (h.corridors().unwrap(), h.mazes(&["l-maze"]).unwrap())
+        };
+        let (corridors, mazes) = measure(1);
+        assert_eq!((corridors.clone(), mazes.clone()), measure(1));
+        assert_ne!(corridors, measure(2).0);
+        let s = &corridors.with_goal_direction;
+        assert_eq!(s.accuracy, 1.0, "{s:?}");
+        assert!(
+            s.per_label.iter().all(|&(n, acc, _)| n == 60 && acc == 1.0),
+            "{s:?}"
+        );
+        // These primitives read the labels, not the goal direction.
+        assert_eq!(corridors.without_goal_direction.accuracy, 1.0);
+        assert_eq!((mazes.mazes, mazes.steps), (1, 60));
+        let in_maze: usize = mazes.score.per_label.iter().map(|e| e.0).sum();
+        assert_eq!(in_maze, 60);
+        let err = HeldOut::new(&build, &EXACT, 10, 1)
+            .mazes(&["no/such/maze.toml"])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(err.contains("no/such/maze.toml"), "{err}");
     }
 }
