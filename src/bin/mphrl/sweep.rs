@@ -1,7 +1,7 @@
 //! `mphrl sweep`: runs presets × seeds in parallel, resumably; or prints their `mphrl
 //! train` commands, or writes a Slurm job array that runs them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -112,12 +112,7 @@ impl SweepArgs {
 
     /// Writes an sbatch script to `file`: a job array of `runs` tasks, each running this
     /// sweep's shard of one run with `exe`.
-    fn write_slurm(
-        &self,
-        file: &std::path::Path,
-        exe: &std::path::Path,
-        runs: usize,
-    ) -> Result<()> {
+    fn write_slurm(&self, file: &Path, exe: &Path, runs: usize) -> Result<()> {
         let mut args = self.what.clone();
         args.extend(["--seeds".into(), self.seeds.clone(), "--out".into()]);
         args.push(self.out.display().to_string());
