@@ -127,7 +127,7 @@ fn holder(file: &mut File) -> String {
 }
 
 /// FNV-1a (64 bit) of `bytes`: a checksum that catches corrupted files (not an attacker).
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })

@@ -283,6 +283,76 @@ pub fn replay_pick_place(
     Ok(rows)
 }
 
+/// One fixed rollout of [`reference_rollouts`]: its name, the steps it ran and the FNV-1a
+/// checksum of its state rows as CSV (every float printed exactly).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ReferenceRollout {
+    /// What was simulated.
+    pub name: &'static str,
+    /// Env steps until the rollout ended.
+    pub steps: usize,
+    /// FNV-1a (64 bit) of the rows' CSV, header included.
+    pub digest: u64,
+}
+
+/// A line of `examples/embedder/reference.txt`: the digest (16 hex digits), the steps,
+/// the name.
+impl std::fmt::Display for ReferenceRollout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:016x} {} {}", self.digest, self.steps, self.name)
+    }
+}
+
+/// Fixed rollouts on settings that build on crates.io Rapier as well as on the patched
+/// one: the ant (faithful setting, flat floor, the noisy start of seed 3) driven for 300
+/// env steps by a fixed script of sines, and the scripted expert through pick-and-place
+/// `task-0` from its noise-free start (the default configuration). Two builds of mphrl
+/// that simulate alike (with or without the `rapier-patch` feature, any profile) give the
+/// same digests; `examples/embedder` checks an embedder's build against this repository's.
+pub fn reference_rollouts() -> Vec<ReferenceRollout> {
+    let digest = |header: &[&str], rows: Vec<Vec<String>>| {
+        crate::io::fnv1a(&csv_bytes(header, rows).expect("CSV into memory"))
+    };
+    let script: Vec<[f32; 8]> = (0..300)
+        .map(|t| std::array::from_fn(|j| (0.3 * t as f32 + 0.7 * j as f32).sin()))
+        .collect();
+    let ant = replay_ant(None, &AntMazeConfig::default(), &script, Some(3));
+    let ant = ReferenceRollout {
+        name: "ant, faithful, 300 steps of sines",
+        steps: ant.len(),
+        digest: digest(&REPLAY_HEADER, ant.iter().map(ReplayRow::fields).collect()),
+    };
+
+    let task = PickPlaceTask::new(0).expect("task-0 exists");
+    let config = PickPlaceConfig {
+        joint_noise: 0.0,
+        box_noise: 0.0,
+        ..PickPlaceConfig::default()
+    };
+    let mut env = PickPlace::new(task, config);
+    let mut obs = vec![0.0; env.observation_dim()];
+    env.reset(0, &mut obs);
+    let mut expert = crate::expert::Expert::new(&env);
+    let mut rows = Vec::new();
+    loop {
+        let step = env.step(&expert.act(&env), &mut obs);
+        let done = step.terminated || step.truncated;
+        rows.push(PickPlaceRow::of(&env, step.reward, done, rows.len() + 1));
+        if done {
+            break;
+        }
+    }
+    let arm = ReferenceRollout {
+        name: "pick-and-place task-0, the scripted expert",
+        steps: rows.len(),
+        digest: digest(
+            &PICK_PLACE_HEADER,
+            rows.iter().map(PickPlaceRow::fields).collect(),
+        ),
+    };
+    vec![ant, arm]
+}
+
 #[cfg(test)]
 mod tests {
     use super::PickPlaceRow;

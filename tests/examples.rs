@@ -80,3 +80,25 @@ fn drive_ant_maze_walks_the_ant_up_the_first_corridor() {
     // Progress along the E corridor outweighs the control cost of the open-loop trot.
     assert!(ret > 20.0, "return {ret}");
 }
+
+/// The embedder crate (`examples/embedder`, on crates.io Rapier, outside the workspace)
+/// checks its build against `reference.txt`; this build (the patched Rapier) must give the
+/// same lines: the patch changes nothing on the settings both builds have.
+#[test]
+fn the_reference_rollouts_are_the_embedder_crates_reference() {
+    let lines: Vec<String> = mphrl::replay::reference_rollouts()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    let reference = include_str!("../examples/embedder/reference.txt");
+    assert_eq!(
+        lines,
+        reference.lines().collect::<Vec<_>>(),
+        "this build's lines (examples/embedder/reference.txt):\n{}",
+        lines.join("\n")
+    );
+    // The patched Rapier's settings are this build's to use.
+    for name in ["mass-matrix-per-step", "mujoco-motion"] {
+        assert!(mphrl::sim::SimConfig::setting(name).is_ok(), "{name}");
+    }
+}

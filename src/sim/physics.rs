@@ -47,6 +47,15 @@ pub enum PhysicsError {
     },
 }
 
+impl PhysicsError {
+    fn invalid(file: &str, message: String) -> Self {
+        Self::Invalid {
+            file: file.to_string(),
+            message,
+        }
+    }
+}
+
 impl SimConfig {
     /// The faithful setting: MuJoCo's ant timing (0.01 s × 5 per env step) with contacts
     /// that do not bounce; the default of [`SimConfig`].
@@ -120,10 +129,7 @@ impl SimConfig {
     /// Parses the TOML `text` of `[env.config.sim]` keys (missing keys keep the faithful
     /// values) and checks their ranges; errors name `file` and the key.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, PhysicsError> {
-        let invalid = |message: String| PhysicsError::Invalid {
-            file: file.to_string(),
-            message,
-        };
+        let invalid = |message| PhysicsError::invalid(file, message);
         let sim: SimConfig =
             toml::from_str(text).map_err(|e| invalid(e.to_string().trim_end().to_string()))?;
         sim.validate().map_err(|e| invalid(e.to_string()))?;
@@ -131,9 +137,14 @@ impl SimConfig {
     }
 
     /// A named setting, or else the TOML file at that path ([`SimConfig::from_toml_str`]).
+    /// Either is checked ([`SimConfig::validate`]: without the `rapier-patch` feature the
+    /// settings of the patched Rapier are refused).
     pub fn setting(arg: &str) -> Result<Self, PhysicsError> {
         if let Some(sim) = Self::named(arg) {
-            return Ok(sim);
+            return sim
+                .validate()
+                .map(|()| sim)
+                .map_err(|e| PhysicsError::invalid(arg, e.to_string()));
         }
         let path = Path::new(arg);
         if !path.is_file() {

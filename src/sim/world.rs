@@ -81,10 +81,34 @@ impl SimConfig {
         check::in_range("limit_solimp[0]", dmin, 1e-4, 0.9999)?;
         check::in_range("limit_solimp[1]", dmax, dmin, 0.9999)?;
         check::in_range("limit_solimp[2]", width, 0.0, 1.0)?;
-        check::positive("ground_friction", self.ground_friction, 10.0)
+        check::positive("ground_friction", self.ground_friction, 10.0)?;
+        self.check_rapier()
+    }
+
+    /// Without the `rapier-patch` feature (mphrl on crates.io Rapier), the settings that
+    /// only the patched Rapier implements are refused, by name.
+    fn check_rapier(&self) -> Result<(), InvalidValue> {
+        if cfg!(feature = "rapier-patch") {
+            return Ok(());
+        }
+        let needs_patch = |key: &str| {
+            InvalidValue::new(
+                key,
+                "false (true needs the patched Rapier of mphrl's `vendor/`: its `rapier-patch` feature)",
+                true,
+            )
+        };
+        if self.mass_matrix_per_step {
+            return Err(needs_patch("mass_matrix_per_step"));
+        }
+        if self.mujoco_limits {
+            return Err(needs_patch("mujoco_limits"));
+        }
+        Ok(())
     }
 
     /// The patched Rapier's limit law for this setting: `None` unless `mujoco_limits`.
+    #[cfg(feature = "rapier-patch")]
     pub fn limit_law(&self) -> Option<MujocoSoftLimits> {
         let [timeconst, dampratio] = self.limit_solref;
         let [dmin, dmax, width] = self.limit_solimp;
@@ -155,7 +179,9 @@ pub struct World {
 }
 
 impl World {
-    /// An empty world (no floor) with `config`'s timing and contact softness.
+    /// An empty world (no floor) with `config`'s timing and contact softness. `config` is
+    /// taken as valid ([`SimConfig::validate`]); without the `rapier-patch` feature, one
+    /// that asks for the patched Rapier's settings panics (validation refuses it first).
     pub fn new(config: &SimConfig) -> Self {
         let mut physics = PhysicsWorld {
             gravity: Vector::new(0.0, 0.0, -9.81),
@@ -164,8 +190,15 @@ impl World {
         let p = &mut physics.integration_parameters;
         p.dt = config.dt;
         p.num_solver_iterations = config.solver_iterations.max(1);
-        p.multibody_mass_matrix_per_step = config.mass_matrix_per_step;
-        p.multibody_limits_mujoco = config.limit_law();
+        #[cfg(feature = "rapier-patch")]
+        {
+            p.multibody_mass_matrix_per_step = config.mass_matrix_per_step;
+            p.multibody_limits_mujoco = config.limit_law();
+        }
+        #[cfg(not(feature = "rapier-patch"))]
+        if let Err(e) = config.check_rapier() {
+            panic!("an unvalidated physics setting: {e}");
+        }
         p.contact_softness =
             SpringCoefficients::new(config.contact_frequency, config.contact_damping_ratio);
         // Against fixed bodies (floor, walls) too: MuJoCo has one softness for every contact.
