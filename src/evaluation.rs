@@ -9,8 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::env::releases::Controller;
-use crate::env::{Env, PickPlace, Step};
-use crate::experiment::config::{EnvConfig, Task};
+use crate::env::{Env, EnvConfig, PickPlace, Step, Task};
 use crate::mphrl::Agent;
 
 /// When and how much to evaluate.

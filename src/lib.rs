@@ -31,7 +31,6 @@ pub mod experiment;
 pub mod expert;
 pub mod interrupt;
 pub mod io;
-pub mod lifelong;
 pub mod maze;
 pub mod motion_reference;
 pub mod mphrl;

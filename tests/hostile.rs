@@ -331,16 +331,21 @@ fn tiny_run(dir: &Path) -> (Vec<u8>, Vec<u8>, mphrl::mphrl::MixturePolicy) {
     config.lifelong.task_budget = 64;
     config.threads = Some(1);
     let run_dir = dir.join("run");
-    let mut run = mphrl::lifelong::Run::create(config, &run_dir).unwrap();
+    let mut run = mphrl::experiment::lifelong::Run::create(config, &run_dir).unwrap();
     struct Quiet;
-    impl mphrl::lifelong::Observer for Quiet {
+    impl mphrl::experiment::lifelong::Observer for Quiet {
         fn iteration(
             &mut self,
-            _: &mphrl::lifelong::RunInfo<'_>,
-            _: &mphrl::lifelong::IterationRecord,
+            _: &mphrl::experiment::lifelong::RunInfo<'_>,
+            _: &mphrl::experiment::lifelong::IterationRecord,
         ) {
         }
-        fn task_end(&mut self, _: &mphrl::lifelong::RunInfo<'_>, _: &mphrl::lifelong::TaskRecord) {}
+        fn task_end(
+            &mut self,
+            _: &mphrl::experiment::lifelong::RunInfo<'_>,
+            _: &mphrl::experiment::lifelong::TaskRecord,
+        ) {
+        }
     }
     run.train(None, &mut Quiet).unwrap();
     let checkpoint = std::fs::read(run_dir.join("checkpoint.bin")).unwrap();
@@ -361,12 +366,12 @@ fn checkpoints_policies_and_primitives_survive_hostile_edits() {
         ..Format::TEXT
     };
     survives("checkpoint.bin", &checkpoint, binary, &dir, |p| {
-        mphrl::lifelong::load_checkpoint(p)
+        mphrl::experiment::lifelong::load_checkpoint(p)
             .map(drop)
             .map_err(|e| e.to_string())
     });
     survives("policy.json", &policy, Format::TEXT, &dir, |p| {
-        mphrl::lifelong::load_policy(p, &like)
+        mphrl::experiment::lifelong::load_policy(p, &like)
             .map(drop)
             .map_err(|e| e.to_string())
     });

@@ -3,12 +3,12 @@
 
 use crate::common;
 
-use mphrl::env::{LabelScheme, PointMazeConfig};
+use mphrl::env::{EnvConfig, LabelScheme, PointMazeConfig};
 use mphrl::evaluation::EvaluationConfig;
+use mphrl::experiment::lifelong::{IterationRecord, Observer, Run, RunInfo, TaskRecord};
 use mphrl::experiment::results::RunStatus;
 use mphrl::experiment::status::RunHealth;
-use mphrl::experiment::{EnvConfig, TrainConfig};
-use mphrl::lifelong::{IterationRecord, LifelongConfig, Observer, Run, RunInfo, TaskRecord};
+use mphrl::experiment::{LifelongConfig, TrainConfig};
 use mphrl::mphrl::model_primitive::Transitions;
 use mphrl::mphrl::policy::{mixture, PolicyGrad};
 use mphrl::mphrl::ppo::{gae, gather_columns, Rollout};
@@ -240,6 +240,7 @@ fn point_config(
             ..LifelongConfig::default()
         },
         evaluation: Default::default(),
+        learn_primitives: None,
     }
 }
 
@@ -554,7 +555,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     );
     // Killed in its first iteration, after its row but before its checkpoint.
     let header = read(dir.join("metrics.csv"));
-    let row = vec!["0"; mphrl::lifelong::METRICS_HEADER.len()].join(",");
+    let row = vec!["0"; mphrl::experiment::lifelong::METRICS_HEADER.len()].join(",");
     std::fs::write(dir.join("metrics.csv"), format!("{header}{row}\n")).unwrap();
     let mut run = Run::open(config.clone(), &dir, true).unwrap();
     assert!(!run
@@ -566,7 +567,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     let extra = live.lines().last().unwrap().to_string();
     std::fs::write(dir.join("metrics.csv"), format!("{live}{extra}\n")).unwrap();
     let copy = scratch("copy");
-    let s = mphrl::lifelong::snapshot(&dir, &copy).unwrap();
+    let s = mphrl::experiment::lifelong::snapshot(&dir, &copy).unwrap();
     assert_eq!(s.total_timesteps, first + 2048);
     assert_eq!(read(copy.join("metrics.csv")), live);
     assert!(copy.join("policy-after-task-1.json").exists());
@@ -586,7 +587,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     // columns: resumed, its old rows get empty fields for them and the new rows all columns.
     let terms = config.env.reward_terms().len();
     assert_eq!(terms, 2, "the point maze's progress and control");
-    let later = terms + mphrl::lifelong::MEAN_ACTION_COLUMNS.len();
+    let later = terms + mphrl::experiment::lifelong::MEAN_ACTION_COLUMNS.len();
     let drop_terms = |l: &str| {
         let f: Vec<&str> = l.split(',').collect();
         f[..f.len() - later].join(",")
@@ -595,7 +596,10 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
         .lines()
         .map(drop_terms)
         .collect();
-    assert_eq!(old[0], mphrl::lifelong::METRICS_HEADER.join(","));
+    assert_eq!(
+        old[0],
+        mphrl::experiment::lifelong::METRICS_HEADER.join(",")
+    );
     std::fs::write(copy.join("metrics.csv"), old.join("\n") + "\n").unwrap();
     let mut run = Run::open(config.clone(), &copy, true).unwrap();
     assert!(run.train(None, &mut Recorder::default()).unwrap());
@@ -617,7 +621,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
 
     // A checkpoint lost after more iterations: refused, the metrics kept.
     let lost = scratch("lost");
-    mphrl::lifelong::snapshot(&copy, &lost).unwrap();
+    mphrl::experiment::lifelong::snapshot(&copy, &lost).unwrap();
     std::fs::remove_file(Run::checkpoint_path(&lost)).unwrap();
     let before = read(lost.join("metrics.csv"));
     let err = Run::open(config.clone(), &lost, true)
@@ -635,7 +639,7 @@ fn runs_stopped_before_their_first_checkpoint_or_copied_while_training_resume_ex
     let metrics = read(copy.join("metrics.csv"));
     let short: Vec<&str> = metrics.lines().take(3).collect();
     std::fs::write(copy.join("metrics.csv"), short.join("\n") + "\n").unwrap();
-    let err = mphrl::lifelong::snapshot(&copy, &scratch("copy2"))
+    let err = mphrl::experiment::lifelong::snapshot(&copy, &scratch("copy2"))
         .err()
         .unwrap()
         .to_string();
@@ -696,7 +700,7 @@ fn a_second_process_on_a_run_directory_is_refused_until_the_first_ends() {
 
 #[test]
 fn a_task_counts_as_solved_only_on_a_full_window_unless_told_otherwise() {
-    use mphrl::lifelong::moving_success;
+    use mphrl::experiment::lifelong::moving_success;
     let paper = LifelongConfig::default();
     assert_eq!((paper.success_window, paper.min_window), (10, 10));
     let authors = LifelongConfig {
@@ -797,10 +801,8 @@ fn out_of_range_values_and_misfit_label_schemes_are_errors_naming_file_key_and_r
             let EnvConfig::PickPlace { config, .. } = &mut c.env else { panic!() };
             config.sim.contact_frequency = 0.0;
         }), "env.config.sim.contact_frequency", "(0, 10000]"),
-        (arm, Box::new(|c| c.agent.primitives = PrimitivesConfig::Learned {
-            file: None,
-            learn: Default::default(),
-        }), "agent.primitives.file", "corridor mazes only"),
+        (arm, Box::new(|c| c.agent.primitives = PrimitivesConfig::Learned { file: None }),
+            "agent.primitives.file", "corridor mazes only"),
     ];
     for (preset, edit, key, range) in cases {
         let err = edited_preset_error(preset, edit)
@@ -836,7 +838,8 @@ fn corridor_envs(dir: &str, actors: usize, seed: u64) -> mphrl::env::VecEnv<mphr
 
 #[test]
 fn learned_primitives_each_predict_their_own_corridors_best() {
-    use mphrl::mphrl::model_primitive::{learn_primitive, LearnPrimitivesConfig, Learned};
+    use mphrl::experiment::primitives::{learn_primitive, LearnPrimitivesConfig};
+    use mphrl::mphrl::model_primitive::Learned;
     let mut config = LearnPrimitivesConfig {
         steps: 60_000,
         ..LearnPrimitivesConfig::default()
@@ -1050,7 +1053,8 @@ fn relearned_tasks_start_from_the_subpolicies_saved_after_task_n() {
 
 #[test]
 fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
-    use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned};
+    use mphrl::experiment::primitives::LearnPrimitivesConfig;
+    use mphrl::mphrl::model_primitive::Learned;
     use mphrl::mphrl::PrimitivesConfig;
     let dir = scratch("learn-first");
     let mut config = point_config(
@@ -1065,10 +1069,8 @@ fn a_run_with_learned_primitives_and_no_file_learns_them_first() {
         ..LearnPrimitivesConfig::default()
     };
     learn.agent.ppo = config.agent.ppo.clone();
-    config.agent.primitives = PrimitivesConfig::Learned {
-        file: None,
-        learn: Box::new(learn),
-    };
+    config.agent.primitives = PrimitivesConfig::Learned { file: None };
+    config.learn_primitives = Some(learn);
     // An agent alone cannot learn them: a clear error, not a panic.
     let err = mphrl::mphrl::Agent::new(config.agent.clone(), 10, 2, 0)
         .err()

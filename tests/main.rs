@@ -10,6 +10,7 @@ mod cli;
 mod env;
 mod examples;
 mod hostile;
+mod layers;
 mod learning;
 mod maze;
 mod nn;

@@ -400,8 +400,8 @@ fn the_robot_table_lists_the_coupling_and_springs() {
 #[test]
 fn pick_place_configs_and_presets_train() {
     use mphrl::experiment::config::TrainConfig;
+    use mphrl::experiment::lifelong::{IterationRecord, Observer, Run, RunInfo, TaskRecord};
     use mphrl::experiment::presets::preset;
-    use mphrl::lifelong::{IterationRecord, Observer, Run, RunInfo, TaskRecord};
 
     let toml = "name = \"pp\"\n[env]\nkind = \"pick-place\"\ntasks = [\"task-0\", \"task-9\"]\n";
     let e = TrainConfig::from_toml_str(toml, "pp.toml")
@@ -434,7 +434,7 @@ fn pick_place_configs_and_presets_train() {
         }
     }
     let mut config = mphrl.clone();
-    config.env = mphrl::experiment::config::EnvConfig::PickPlace {
+    config.env = mphrl::env::EnvConfig::PickPlace {
         tasks: vec!["task-0".into(), "task-1".into()],
         config: PickPlaceConfig {
             start_drop: StartDrop::Uniform,
@@ -460,7 +460,7 @@ fn pick_place_configs_and_presets_train() {
     // metrics.csv: the evaluation from the first drop every 2nd iteration, at the end.
     let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
     let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
-    let header = mphrl::lifelong::metrics_header(&mphrl::env::pick_place::REWARD_TERMS);
+    let header = mphrl::experiment::lifelong::metrics_header(&mphrl::env::pick_place::REWARD_TERMS);
     assert_eq!(rows[0].join(","), header);
     let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
     // The reward's one term, per step of each iteration's rollout.

@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use mphrl::experiment::lifelong::METRICS_HEADER;
 use mphrl::experiment::presets;
 use mphrl::experiment::report::{resample, tasks_solved, Report};
 use mphrl::experiment::results::{RunResults, RunStatus};
-use mphrl::lifelong::METRICS_HEADER;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir()
@@ -26,7 +26,7 @@ fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: 
     config.seed = seed;
     // These runs go on after a task that ran out of budget (the authors' schedule).
     config.lifelong.stop_at_unsolved = false;
-    if let mphrl::experiment::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
+    if let mphrl::env::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
         tasks.truncate(3);
     }
     std::fs::create_dir_all(dir).unwrap();

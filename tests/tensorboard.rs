@@ -145,7 +145,7 @@ fn events_hold_the_metrics_and_a_resume_writes_no_step_twice() {
 
     // A snapshot copies the events as of its checkpoint.
     let copy = scratch("snapshot");
-    mphrl::lifelong::snapshot(&dir, &copy).unwrap();
+    mphrl::experiment::lifelong::snapshot(&dir, &copy).unwrap();
     assert_eq!(scalars(&copy), scalars(&dir));
 
     // --no-tensorboard writes none.

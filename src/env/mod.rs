@@ -1,6 +1,8 @@
-//! Environments: the [`Env`] trait, the ant maze, the point-mass maze and the vectorized
-//! runner. Environments produce observations, rewards and an [`Info`] carrying the ground
-//! truth the model primitives need (the region labels); they know nothing of learning.
+//! Environments: the [`Env`] trait, the ant maze, the point-mass maze, the arm's
+//! pick-and-place, the vectorized runner, and [`EnvConfig`] (a run's environment and its
+//! tasks, which builds them). Environments produce observations, rewards and an [`Info`]
+//! carrying the ground truth the model primitives need (the region labels); they know
+//! nothing of learning.
 
 pub mod ant;
 pub mod ant_fidelity;
@@ -12,6 +14,7 @@ pub mod releases;
 pub mod stacker;
 pub mod stage;
 pub mod start_drop;
+pub mod task;
 pub mod trot;
 pub mod vec_env;
 
@@ -19,6 +22,7 @@ pub use ant_maze::{AntMaze, AntMazeConfig};
 pub use pick_place::{PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask};
 pub use point_maze::{PointMaze, PointMazeConfig};
 pub use start_drop::{StartDrop, StartDropError};
+pub use task::{EnvConfig, Task, TaskError};
 pub use trot::Trot;
 pub use vec_env::{Actor, ActorState, ActorStep, EpisodeSummary, VecEnv};
 

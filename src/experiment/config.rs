@@ -1,199 +1,21 @@
 //! A training run's whole configuration: the environment and its tasks, the agent, the
-//! lifelong schedule. Every hyperparameter can be set from a TOML file; unknown keys are
-//! errors that name the file.
+//! lifelong schedule, the evaluation, and how the run learns its model primitives first
+//! when it does. Every hyperparameter can be set from a TOML file; unknown keys are errors
+//! that name the file.
+//!
+//! The lifelong schedule's settings ([`LifelongConfig`]) are here rather than beside the
+//! loop in `lifelong.rs`, which reads the whole configuration: so the imports point one
+//! way, the loop down to its configuration.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::primitives::LearnPrimitivesConfig;
 use crate::check::{self, InvalidValue};
-use crate::env::{
-    AntMaze, AntMazeConfig, Env, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceTask, PointMaze,
-    PointMazeConfig, StartDrop,
-};
+use crate::env::{EnvConfig, LabelScheme};
 use crate::evaluation::EvaluationConfig;
-use crate::lifelong::LifelongConfig;
-use crate::maze::{shipped, Maze, MazeError};
 use crate::mphrl::{AgentConfig, PrimitivesConfig};
-
-/// Which environment the tasks run in.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum EnvConfig {
-    /// The point mass in the mazes (fast).
-    PointMaze {
-        /// The tasks in order: maze references, each a shipped maze's name (`10-maze/01`) or
-        /// a maze file's path ending in `.toml` ([`crate::maze::shipped`]).
-        tasks: Vec<String>,
-        /// Environment parameters.
-        #[serde(default)]
-        config: PointMazeConfig,
-    },
-    /// MuJoCo's ant in the mazes (the paper's setting).
-    AntMaze {
-        /// The tasks in order: maze references, each a shipped maze's name (`10-maze/01`) or
-        /// a maze file's path ending in `.toml` ([`crate::maze::shipped`]).
-        tasks: Vec<String>,
-        /// Environment parameters.
-        #[serde(default)]
-        config: AntMazeConfig,
-    },
-    /// The stacker arm's pick-and-place tasks (8-Pickup&Place).
-    PickPlace {
-        /// The tasks, by name (`task-0` .. `task-7`), in order.
-        tasks: Vec<String>,
-        /// Environment parameters.
-        #[serde(default)]
-        config: PickPlaceConfig,
-    },
-}
-
-/// One task of a run: a maze, or a pick-and-place task.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Task {
-    /// A maze (for the point-mass and ant mazes).
-    Maze(Box<Maze>),
-    /// A pick-and-place task.
-    PickPlace(PickPlaceTask),
-}
-
-impl Task {
-    /// The task's name (the maze's name, or `task-N`).
-    pub fn name(&self) -> String {
-        match self {
-            Task::Maze(maze) => maze.name().to_string(),
-            Task::PickPlace(task) => task.name(),
-        }
-    }
-}
-
-/// A task that cannot be loaded.
-#[derive(Debug, thiserror::Error)]
-pub enum TaskError {
-    /// A maze file.
-    #[error(transparent)]
-    Maze(#[from] MazeError),
-    /// A pick-and-place task name.
-    #[error("env.tasks: {0}")]
-    PickPlace(#[from] crate::env::PickPlaceError),
-}
-
-impl EnvConfig {
-    /// Number of tasks.
-    pub fn num_tasks(&self) -> usize {
-        match self {
-            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks.len(),
-            EnvConfig::PickPlace { tasks, .. } => tasks.len(),
-        }
-    }
-
-    /// The tasks as the configuration names them: maze references or pick-and-place task
-    /// names.
-    pub fn task_ids(&self) -> Vec<String> {
-        match self {
-            EnvConfig::PointMaze { tasks, .. }
-            | EnvConfig::AntMaze { tasks, .. }
-            | EnvConfig::PickPlace { tasks, .. } => tasks.clone(),
-        }
-    }
-
-    /// The environment kind as a configuration file writes it.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            EnvConfig::PointMaze { .. } => "point-maze",
-            EnvConfig::AntMaze { .. } => "ant-maze",
-            EnvConfig::PickPlace { .. } => "pick-place",
-        }
-    }
-
-    /// Names of the environment's reward terms ([`crate::env::Env::reward_terms`]).
-    pub fn reward_terms(&self) -> &'static [&'static str] {
-        match self {
-            EnvConfig::PointMaze { .. } => &crate::env::point_maze::REWARD_TERMS,
-            EnvConfig::AntMaze { .. } => &crate::env::ant_maze::REWARD_TERMS,
-            EnvConfig::PickPlace { .. } => &crate::env::pick_place::REWARD_TERMS,
-        }
-    }
-
-    /// The label schemes the environment fills.
-    pub fn label_schemes(&self) -> &'static [LabelScheme] {
-        match self {
-            EnvConfig::PointMaze { .. } | EnvConfig::AntMaze { .. } => &LabelScheme::MAZE,
-            EnvConfig::PickPlace { .. } => &LabelScheme::PICK_PLACE,
-        }
-    }
-
-    /// Checks the tasks and the environment parameters (keys from `env` down).
-    pub fn validate(&self) -> Result<(), InvalidValue> {
-        if self.num_tasks() == 0 {
-            return Err(InvalidValue::new("tasks", "at least one task", "none"));
-        }
-        if let EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } = self {
-            if let Some(bad) = tasks.iter().find(|t| !shipped::is_reference(t)) {
-                return Err(InvalidValue::new("tasks", shipped::EXPECTED, bad));
-            }
-        }
-        let config = match self {
-            EnvConfig::PointMaze { config, .. } => config.validate(),
-            EnvConfig::AntMaze { config, .. } => config.validate(),
-            EnvConfig::PickPlace { tasks, config } => {
-                let mut drops = Vec::new();
-                for name in tasks {
-                    let task = PickPlaceTask::from_name(name).map_err(|_| {
-                        InvalidValue::new("tasks", "task names task-0 .. task-7", name)
-                    })?;
-                    drops.push((task.name(), task.drops().len()));
-                }
-                config
-                    .validate()
-                    .and_then(|()| config.start_drop.check(&drops).map_err(InvalidValue::from))
-            }
-        };
-        config.map_err(|e| e.within("config"))
-    }
-
-    /// Loads every task (so a bad maze file or task name fails before training starts).
-    pub fn load_tasks(&self) -> Result<Vec<Task>, TaskError> {
-        match self {
-            EnvConfig::PointMaze { tasks, .. } | EnvConfig::AntMaze { tasks, .. } => tasks
-                .iter()
-                .map(|f| Ok(Task::Maze(Box::new(Maze::load(f)?))))
-                .collect(),
-            EnvConfig::PickPlace { tasks, .. } => tasks
-                .iter()
-                .map(|n| Ok(Task::PickPlace(PickPlaceTask::from_name(n)?)))
-                .collect(),
-        }
-    }
-
-    /// The same environment with every episode from the task's standard start: for
-    /// pick-and-place `start_drop = "first"` (what an evaluation of the full sequence
-    /// uses); the mazes are unchanged.
-    pub fn standard_start(&self) -> EnvConfig {
-        let mut c = self.clone();
-        if let EnvConfig::PickPlace { config, .. } = &mut c {
-            config.start_drop = StartDrop::First;
-        }
-        c
-    }
-
-    /// One environment of `task` (a task of another kind than the environment's is a
-    /// programming error: [`EnvConfig::load_tasks`] makes the right kind).
-    pub fn build(&self, task: &Task) -> Box<dyn Env> {
-        match (self, task) {
-            (EnvConfig::PointMaze { config, .. }, Task::Maze(maze)) => {
-                Box::new(PointMaze::new((**maze).clone(), config.clone()))
-            }
-            (EnvConfig::AntMaze { config, .. }, Task::Maze(maze)) => {
-                Box::new(AntMaze::new((**maze).clone(), config.clone()))
-            }
-            (EnvConfig::PickPlace { config, .. }, Task::PickPlace(task)) => {
-                Box::new(PickPlace::new(*task, config.clone()))
-            }
-            _ => panic!("task {} does not fit this environment", task.name()),
-        }
-    }
-}
 
 /// Everything a run is a function of (with its seed).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -218,6 +40,83 @@ pub struct TrainConfig {
     /// Evaluation from the standard start beside training (columns of `metrics.csv`).
     #[serde(default)]
     pub evaluation: EvaluationConfig,
+    /// How the run learns its model primitives before the first task, into its directory's
+    /// `primitives.json`: it does when `agent.primitives` is `kind = "learned"` without a
+    /// `file` (with these settings, or their defaults when absent). Not written when
+    /// absent, so a configuration without it reads as it always did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learn_primitives: Option<LearnPrimitivesConfig>,
+}
+
+/// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LifelongConfig {
+    /// Environment steps a task may take before it is given up (steps).
+    pub task_budget: u64,
+    /// Moving success rate at which a task counts as solved.
+    pub success_threshold: f32,
+    /// Iterations in the moving average (restarted per task; only iterations in which
+    /// episodes ended count).
+    pub success_window: usize,
+    /// Iterations the moving average needs before a task can count as solved (1 to
+    /// `success_window`). The default, the full window, is the paper's "moving average
+    /// over 10 iterations"; 1 is the authors' code, which averages however many entries its
+    /// list holds, so a task can pass on one lucky iteration.
+    pub min_window: usize,
+    /// RESET per task: re-initialize the gating controller, its target, the value
+    /// baseline, the normalizer and the optimizers (the paper: on).
+    pub reset: bool,
+    /// Keep the gating controller across tasks (the "gating-controller transfer" ablation).
+    pub transfer_gating: bool,
+    /// Re-initialize the subpolicies for every task (the "subpolicy transfer" ablation;
+    /// always on for the PPO baseline, as in the paper).
+    pub reinit_subpolicies: bool,
+    /// Start from the subpolicies saved in this file (`policy-after-task-N.json` of an
+    /// earlier run).
+    pub start_from: Option<PathBuf>,
+    /// Every task after the N-th starts from the subpolicies saved after task N (the
+    /// "experience" experiment: the taskset lists tasks 1..N, then the tasks to relearn).
+    pub relearn_from: Option<usize>,
+    /// End the run at the first task that ran out of budget (the paper's tables leave the
+    /// tasks after an N/A empty); off: go on with the next task (the authors' code).
+    pub stop_at_unsolved: bool,
+}
+
+impl Default for LifelongConfig {
+    fn default() -> Self {
+        Self {
+            task_budget: 30_000_000,
+            success_threshold: 0.8,
+            success_window: 10,
+            min_window: 10,
+            reset: true,
+            transfer_gating: false,
+            reinit_subpolicies: false,
+            start_from: None,
+            relearn_from: None,
+            stop_at_unsolved: true,
+        }
+    }
+}
+
+impl LifelongConfig {
+    /// Checks every field's range for a run of `num_tasks` tasks (the key and range are in
+    /// the error).
+    pub fn validate(&self, num_tasks: usize) -> Result<(), InvalidValue> {
+        check::in_range("task_budget", self.task_budget, 1, 1_000_000_000_000)?;
+        check::in_range("success_threshold", self.success_threshold, 0.0, 1.0)?;
+        check::in_range("success_window", self.success_window, 1, 1_000_000)?;
+        check::in_range("min_window", self.min_window, 1, self.success_window)?;
+        match self.relearn_from {
+            Some(n) if n == 0 || n >= num_tasks => Err(InvalidValue::new(
+                "relearn_from",
+                format!("a task number in 1..{num_tasks} (tasks after it are relearned)"),
+                n,
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// A configuration file that cannot be used.
@@ -252,9 +151,15 @@ impl TrainConfig {
         Self::from_toml_str(&text, &file)
     }
 
-    /// Parses a configuration from TOML text; `file` names it in errors.
+    /// Parses a configuration from TOML text; `file` names it in errors. The form written
+    /// before `learn_primitives` had its own section is read too ([`upgraded_legacy`]).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
-        let config: TrainConfig = toml::from_str(text).map_err(|e| ConfigError::Invalid {
+        let parsed = match upgraded_legacy(text) {
+            Some(table) => toml::Value::Table(table).try_into(),
+            // Parsed from the text itself, so that errors say where in it.
+            None => toml::from_str(text),
+        };
+        let config: TrainConfig = parsed.map_err(|e| ConfigError::Invalid {
             file: file.to_string(),
             message: e.to_string(),
         })?;
@@ -310,6 +215,16 @@ impl TrainConfig {
         c.to_toml()
     }
 
+    /// How the run learns its model primitives first, if it does (`agent.primitives` is
+    /// learned without a file): `learn_primitives`, or its defaults when absent.
+    pub fn primitives_to_learn(&self) -> Option<LearnPrimitivesConfig> {
+        matches!(
+            self.agent.primitives,
+            PrimitivesConfig::Learned { file: None }
+        )
+        .then(|| self.learn_primitives.clone().unwrap_or_default())
+    }
+
     /// Checks values that parse but cannot run; the error names `file` and the key.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
         self.check().map_err(|e| ConfigError::Invalid {
@@ -337,22 +252,53 @@ impl TrainConfig {
                 scheme_name(self.agent.labels),
             ));
         }
-        let learns_primitives = matches!(
-            self.agent.primitives,
-            PrimitivesConfig::Learned { file: None, .. }
-        );
-        if learns_primitives && matches!(self.env, EnvConfig::PickPlace { .. }) {
+        let learns = self.primitives_to_learn();
+        if learns.is_some() && matches!(self.env, EnvConfig::PickPlace { .. }) {
             return Err(InvalidValue::new(
                 "agent.primitives.file",
                 "a primitives file (primitives are learned in corridor mazes only)",
                 "none",
             ));
         }
+        match (&self.learn_primitives, learns) {
+            (Some(_), None) => {
+                return Err(InvalidValue::new(
+                    "learn_primitives",
+                    "no such section unless agent.primitives is kind = \"learned\" without a \
+                     file (the only primitives a run learns)",
+                    "one",
+                ))
+            }
+            (_, Some(learn)) => learn.validate().map_err(|e| e.within("learn_primitives"))?,
+            (None, None) => {}
+        }
         self.agent.validate().map_err(|e| e.within("agent"))?;
         self.lifelong
             .validate(self.env.num_tasks())
             .map_err(|e| e.within("lifelong"))
     }
+}
+
+/// A configuration (`text`) in the form written before the learn-first settings had their
+/// own section: `[agent.primitives] kind = "learned"` with `[agent.primitives.learn]`.
+/// Returns it in today's form: the settings moved to `[learn_primitives]`, where they mean
+/// the same; beside a `file` they were never used, and are dropped. None for any other
+/// text, and for one that has both sections (its error is then `learn`'s, a key unknown
+/// today).
+fn upgraded_legacy(text: &str) -> Option<toml::Table> {
+    let mut table: toml::Table = text.parse().ok()?;
+    if table.contains_key("learn_primitives") {
+        return None;
+    }
+    let primitives = table
+        .get_mut("agent")?
+        .get_mut("primitives")?
+        .as_table_mut()?;
+    let learn = primitives.remove("learn")?;
+    if !primitives.contains_key("file") {
+        table.insert("learn_primitives".into(), learn);
+    }
+    Some(table)
 }
 
 /// A label scheme as a configuration file writes it (`box-stage`).

@@ -1,7 +1,9 @@
-//! The paper's experiments: run configurations, named presets, sweeps over seeds, the
-//! results of run directories and reports over them.
+//! The paper's experiments: run configurations, the lifelong loop that runs one
+//! (Algorithm 2), the model primitives a run learns first, named presets, sweeps over seeds,
+//! the results of run directories and reports over them.
 
 pub mod config;
+pub mod lifelong;
 pub mod presets;
 pub mod primitives;
 pub mod report;
@@ -9,4 +11,4 @@ pub mod results;
 pub mod status;
 pub mod sweep;
 
-pub use config::{ConfigError, EnvConfig, TrainConfig};
+pub use config::{ConfigError, LifelongConfig, TrainConfig};

@@ -3,12 +3,14 @@
 //! presets` lists them; `mphrl train NAME` runs one. A maze preset is named
 //! `WORLD-EXPERIMENT` with WORLD `point` or `ant`, e.g. `point-10-maze-noise-c`.
 
-use super::config::{EnvConfig, TrainConfig};
-use crate::env::{AntMazeConfig, LabelScheme, PickPlaceConfig, PointMazeConfig, StartDrop};
+use super::config::{LifelongConfig, TrainConfig};
+use super::primitives::LearnPrimitivesConfig;
+use crate::env::{
+    AntMaze, AntMazeConfig, Env, EnvConfig, LabelScheme, PickPlaceConfig, PointMaze,
+    PointMazeConfig, StartDrop,
+};
 use crate::evaluation::EvaluationConfig;
-use crate::lifelong::LifelongConfig;
-use crate::maze::shipped;
-use crate::mphrl::model_primitive::LearnPrimitivesConfig;
+use crate::maze::{shipped, Maze};
 use crate::mphrl::{
     AgentConfig, GatingConfig, GatingMode, Method, Posterior, PpoConfig, PrimitivesConfig,
 };
@@ -76,6 +78,17 @@ impl World {
                 minibatch_per_actor: 64,
                 ..PpoConfig::default()
             },
+        }
+    }
+
+    /// The world's environment on `maze` in its default configuration
+    /// (`PointMazeConfig::default()`, `AntMazeConfig::default()`): where `mphrl
+    /// learn-primitives` learns and scores primitives. A run that learns its own learns them
+    /// in its configured environment instead.
+    pub fn env(self, maze: Maze) -> Box<dyn Env> {
+        match self {
+            World::Point => Box::new(PointMaze::new(maze, PointMazeConfig::default())),
+            World::Ant => Box::new(AntMaze::new(maze, AntMazeConfig::default())),
         }
     }
 
@@ -197,6 +210,7 @@ fn run(world: World, tasks: Vec<String>, method: Method, labels: LabelScheme) ->
             ..LifelongConfig::default()
         },
         evaluation,
+        learn_primitives: None,
     }
 }
 
@@ -287,6 +301,7 @@ fn pick_place(method: Method) -> TrainConfig {
             episodes: 8,
             ..EvaluationConfig::default()
         },
+        learn_primitives: None,
     }
 }
 
@@ -467,10 +482,8 @@ static EXPERIMENTS: &[Experiment] = &[
         description: "learned primitives (Fig. 8): learns the 4 primitives on mazes/corridors/ first, then 10-Maze-v2",
         build: |w| {
             let mut c = ten_maze_v2(w, Method::Mphrl);
-            c.agent.primitives = PrimitivesConfig::Learned {
-                file: None,
-                learn: Box::new(w.learn_primitives()),
-            };
+            c.agent.primitives = PrimitivesConfig::Learned { file: None };
+            c.learn_primitives = Some(w.learn_primitives());
             c
         },
     },

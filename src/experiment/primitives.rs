@@ -1,21 +1,24 @@
 //! Learning the four corridor model primitives (E, N, W, S) on the corridor environments
 //! of `mazes/corridors/` (the paper's Figure 10: three environments per direction), for
 //! `mphrl learn-primitives` and for runs configured with learned primitives and no file;
-//! and their held-out score.
+//! and their held-out score. Each primitive is learned in a PPO run of its own (a PPO
+//! agent explores while the network learns), so this sits where runs are made, above the
+//! agent; the primitives themselves (`src/mphrl/model_primitive.rs`) know nothing of it.
 
 use std::fmt;
 
 use nalgebra::DMatrix;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
-use crate::env::{AntMaze, AntMazeConfig, Env, LabelScheme, PointMaze, PointMazeConfig, VecEnv};
-use crate::experiment::presets::World;
+use crate::check::{self, InvalidValue};
+use crate::env::{Env, LabelScheme, VecEnv};
 use crate::maze::{Maze, MazeError};
-use crate::mphrl::model_primitive::{
-    learn_primitive, next_state_stats, LearnPrimitivesConfig, Learned, ModelPrimitives, Transitions,
-};
-use crate::mphrl::IterationStats;
-use crate::nn::NnError;
+use crate::mphrl::agent::AgentError;
+use crate::mphrl::model_primitive::{next_state_stats, Learned, ModelPrimitives, Transitions};
+use crate::mphrl::ppo::gather_columns;
+use crate::mphrl::{Agent, AgentConfig, IterationStats, Method, TaskProgress};
+use crate::nn::{Adam, AdamConfig, Mlp, MlpCache, NnError};
 
 /// The directions, in label order (`LabelScheme::Corridor`: E=0, N=1, W=2, S=3).
 pub const DIRECTIONS: [&str; 4] = ["e", "n", "w", "s"];
@@ -32,6 +35,176 @@ pub enum LearnError {
     /// The networks.
     #[error(transparent)]
     Nn(#[from] NnError),
+}
+
+/// How learned primitives are trained (`mphrl learn-primitives`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnPrimitivesConfig {
+    /// Environment steps per primitive (the authors: 3e7 on the ant).
+    pub steps: u64,
+    /// The PPO agent that explores each corridor environment (one subpolicy).
+    pub agent: AgentConfig,
+    /// Passes over each iteration's batch for the prediction network.
+    pub epochs: usize,
+    /// Minibatch size of the prediction network's updates.
+    pub minibatch: usize,
+    /// Base learning rate of the prediction network (annealed like PPO's).
+    pub lr: f32,
+    /// The prediction loss: weighted (the paper) or unweighted (the authors' code).
+    pub loss: PredictionLoss,
+    /// Train the network on standardized inputs (s, a) (running mean and std of the
+    /// experience, folded into the first layer when done, so the saved network takes raw
+    /// inputs); false: raw inputs, as the authors' code.
+    pub standardize_inputs: bool,
+}
+
+/// The squared error a learned primitive minimizes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PredictionLoss {
+    /// The paper's "weighted mean square error": each dimension's error divided by the
+    /// variance of that dimension of the next states seen so far, so that the loss is the
+    /// primitive's negative log-likelihood under the diagonal Gaussian it is used with.
+    #[default]
+    Weighted,
+    /// The authors' released code: Σ_dims (prediction − s')² on raw values, dominated by
+    /// the dimensions with the largest raw changes.
+    Unweighted,
+}
+
+impl Default for LearnPrimitivesConfig {
+    fn default() -> Self {
+        Self {
+            steps: 1_000_000,
+            agent: AgentConfig {
+                method: Method::Ppo,
+                ..AgentConfig::default()
+            },
+            epochs: 10,
+            minibatch: 4096,
+            lr: 3e-4,
+            loss: PredictionLoss::default(),
+            standardize_inputs: true,
+        }
+    }
+}
+
+impl LearnPrimitivesConfig {
+    /// Checks every field's range (the key and range are in the error).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        check::in_range("steps", self.steps, 1, 10_000_000_000)?;
+        self.agent.validate().map_err(|e| e.within("agent"))?;
+        check::in_range("epochs", self.epochs, 1, 1000)?;
+        check::in_range("minibatch", self.minibatch, 1, 1_000_000)?;
+        check::in_range("lr", self.lr, 0.0, 1.0)
+    }
+}
+
+/// Mean weighted squared prediction error per sample, Σ_d w_d (f_d(s, a) − (s'_d − s_d))²,
+/// of `net` on a batch (`weights`: one per observation dimension); adds its gradient into
+/// `grad`.
+fn prediction_step(
+    net: &Mlp,
+    input: &DMatrix<f32>,
+    target: &DMatrix<f32>,
+    weights: &[f32],
+    cache: &mut MlpCache,
+    grad: &mut [f32],
+) -> f32 {
+    net.forward(input, cache);
+    let n = input.ncols() as f32;
+    let mut diff = cache.output() - target;
+    let mut loss = 0.0;
+    for mut column in diff.column_iter_mut() {
+        for (e, w) in column.iter_mut().zip(weights) {
+            loss += w * *e * *e;
+            *e *= 2.0 * w / n;
+        }
+    }
+    net.backward(cache, &diff, grad, None);
+    loss / n
+}
+
+/// Trains one primitive: a PPO agent explores `envs` (the three corridor environments of
+/// one direction, spread over the actors) while an MLP learns to predict s' from (s, a)
+/// by squared error on the same batches (the change s' − s; weighted and on standardized
+/// inputs as `config` says). Returns the network (taking raw inputs) and its last mean
+/// squared error per sample.
+pub fn learn_primitive<E: Env>(
+    envs: &mut VecEnv<E>,
+    config: &LearnPrimitivesConfig,
+    seed: u64,
+    mut progress: impl FnMut(u64, f32, &IterationStats),
+) -> Result<(Mlp, f32), NnError> {
+    use rand::SeedableRng;
+    let (d, a) = (envs.observation_dim(), envs.action_dim());
+    let mut agent = Agent::new(config.agent.clone(), d, a, seed).map_err(|e| match e {
+        AgentError::Nn(e) => e,
+        other => unreachable!("a PPO agent loads no file: {other}"),
+    })?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED);
+    let mut net = Learned::new_net(d, a, &mut rng)?;
+    let mut adam = Adam::new(net.num_params(), AdamConfig::default())?;
+    let (mut cache, mut grad) = (MlpCache::default(), vec![0.0; net.num_params()]);
+    let (mut steps, mut loss) = (0u64, f32::NAN);
+    let mut next_stats = next_state_stats(d)?;
+    let mut input_stats = next_state_stats(d + a)?;
+    let mut weights = vec![1.0; d];
+    while steps < config.steps {
+        let (rollout, episodes) = agent.collect(envs);
+        if config.loss == PredictionLoss::Weighted {
+            next_stats.update(rollout.next_obs.as_slice());
+            for (w, s) in weights.iter_mut().zip(next_stats.std()) {
+                *w = 1.0 / (s * s);
+            }
+        }
+        let progress_now = TaskProgress {
+            source_task: true,
+            timesteps: steps,
+            budget: config.steps,
+        };
+        let stats = agent.update(&rollout, &episodes, progress_now);
+        let lr = config.lr
+            * (1.0 - steps as f32 / config.steps as f32).max(config.agent.ppo.anneal_floor);
+        let mut input = Learned::inputs(&rollout.obs, &rollout.actions);
+        if config.standardize_inputs {
+            input_stats.update(input.as_slice());
+            for mut column in input.column_iter_mut() {
+                for ((x, m), s) in column
+                    .iter_mut()
+                    .zip(input_stats.mean())
+                    .zip(input_stats.std())
+                {
+                    *x = (*x - m) / s;
+                }
+            }
+        }
+        let change = &rollout.next_obs - &rollout.obs;
+        let m = input.ncols();
+        let mb = config.minibatch.clamp(1, m);
+        let mut order: Vec<usize> = (0..m).collect();
+        let (mut xb, mut yb) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+        let (mut total, mut count) = (0.0, 0);
+        for _ in 0..config.epochs {
+            rand::seq::SliceRandom::shuffle(order.as_mut_slice(), &mut rng);
+            for idx in order.chunks_exact(mb) {
+                gather_columns(&input, idx, &mut xb);
+                gather_columns(&change, idx, &mut yb);
+                grad.fill(0.0);
+                total += prediction_step(&net, &xb, &yb, &weights, &mut cache, &mut grad);
+                count += 1;
+                adam.step(net.params_mut(), &grad, lr);
+            }
+        }
+        loss = total / count.max(1) as f32;
+        steps += rollout.len() as u64;
+        progress(steps, loss, &stats);
+    }
+    if config.standardize_inputs {
+        net.fold_input_standardization(input_stats.mean(), input_stats.std());
+    }
+    Ok((net, loss))
 }
 
 /// Learns one primitive per direction: a PPO agent explores that direction's corridor
@@ -247,17 +420,6 @@ impl Experience {
     }
 }
 
-/// `world`'s environment on `maze` in the world's default configuration
-/// (`PointMazeConfig::default()`, `AntMazeConfig::default()`): where `mphrl
-/// learn-primitives` learns and scores primitives. A run that learns its own learns them in
-/// its configured environment instead.
-pub fn world_env(world: World, maze: Maze) -> Box<dyn Env> {
-    match world {
-        World::Point => Box::new(PointMaze::new(maze, PointMazeConfig::default())),
-        World::Ant => Box::new(AntMaze::new(maze, AntMazeConfig::default())),
-    }
-}
-
 /// The held-out measure of a set of corridor primitives that `mphrl learn-primitives`
 /// prints: [`score_primitives`] on random-action transitions the learning never saw, in the
 /// corridor environments and in mazes. Its scores draw from one stream (the hand-designed
@@ -405,7 +567,9 @@ fn per_direction(f: &mut fmt::Formatter<'_>, score: &PrimitiveScore) -> fmt::Res
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::env::{AntMaze, AntMazeConfig, PointMaze, PointMazeConfig};
     use crate::mphrl::HandDesigned;
+    use rand::SeedableRng;
 
     /// Primitives that know each sample's true next state and region (the labels), so
     /// they are right on every sample whatever the inputs.
@@ -426,6 +590,54 @@ mod tests {
             accuracy,
             margin,
         }
+    }
+
+    /// The point mass in `maze`, in its default configuration.
+    fn point(maze: Maze) -> Box<dyn Env> {
+        Box::new(PointMaze::new(maze, PointMazeConfig::default()))
+    }
+
+    /// The weighted loss's gradient matches central finite differences, and weights of one
+    /// give the plain squared error.
+    #[test]
+    fn weighted_prediction_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut net = Learned::new_net(3, 1, &mut rng).unwrap();
+        let input = DMatrix::from_fn(4, 5, |r, c| ((r * 5 + c) as f32 * 0.37).sin());
+        let target = DMatrix::from_fn(3, 5, |r, c| ((r + 2 * c) as f32 * 0.61).cos());
+        let weights = [0.5, 4.0, 20.0];
+        let mut cache = MlpCache::default();
+        let mut grad = vec![0.0; net.num_params()];
+        let loss = prediction_step(&net, &input, &target, &weights, &mut cache, &mut grad);
+        net.forward(&input, &mut cache);
+        let diff = cache.output() - &target;
+        let by_hand: f32 = diff
+            .column_iter()
+            .map(|c| c.iter().zip(&weights).map(|(e, w)| w * e * e).sum::<f32>())
+            .sum::<f32>()
+            / 5.0;
+        assert!(
+            (loss - by_hand).abs() < 1e-5 * by_hand,
+            "{loss} vs {by_hand}"
+        );
+        let mut scratch = vec![0.0; net.num_params()];
+        let h = 1e-3;
+        for p in (0..net.num_params()).step_by(7) {
+            let x = net.params_mut()[p];
+            net.params_mut()[p] = x + h;
+            let up = prediction_step(&net, &input, &target, &weights, &mut cache, &mut scratch);
+            net.params_mut()[p] = x - h;
+            let down = prediction_step(&net, &input, &target, &weights, &mut cache, &mut scratch);
+            net.params_mut()[p] = x;
+            let numeric = (up - down) / (2.0 * h);
+            assert!(
+                (numeric - grad[p]).abs() < 2e-2 * (1.0 + grad[p].abs()),
+                "parameter {p}: finite differences {numeric}, backward {}",
+                grad[p]
+            );
+        }
+        let plain = prediction_step(&net, &input, &target, &[1.0; 3], &mut cache, &mut grad);
+        assert!((plain - diff.norm_squared() / 5.0).abs() < 1e-5);
     }
 
     #[test]
@@ -465,10 +677,11 @@ mod tests {
     #[test]
     fn the_goal_direction_follows_the_lidar_in_both_worlds() {
         let maze = || Maze::shipped("corridors/e-1").unwrap();
-        assert_eq!(goal_direction(&*world_env(World::Point, maze())), [4, 5]);
-        assert_eq!(goal_direction(&*world_env(World::Ant, maze())), [4, 5]);
+        let ant = AntMaze::new(maze(), AntMazeConfig::default());
+        assert_eq!(goal_direction(&*point(maze())), [4, 5]);
+        assert_eq!(goal_direction(&ant), [4, 5]);
         // In the east corridor the goal lies east.
-        let mut env = world_env(World::Point, maze());
+        let mut env = point(maze());
         let mut obs = vec![0.0; env.observation_dim()];
         env.reset(0, &mut obs);
         assert!(obs[4] > 0.9 && obs[5].abs() < 0.3, "{obs:?}");
@@ -476,7 +689,7 @@ mod tests {
 
     #[test]
     fn the_held_out_measure_is_a_function_of_its_seed_and_sees_every_direction() {
-        let build = |m| world_env(World::Point, m);
+        let build = point;
         let measure = |seed| {
             let mut h = HeldOut::new(&build, &EXACT, 60, seed);
             (h.corridors().unwrap(), h.mazes(&["l-maze"]).unwrap())

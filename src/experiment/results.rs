@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use super::config::{ConfigError, TrainConfig};
-use crate::lifelong::TaskRecord;
+use super::lifelong::TaskRecord;
 
 /// A run directory whose results cannot be read.
 #[derive(Debug, thiserror::Error)]
@@ -160,7 +160,7 @@ impl RunResults {
     /// Whether the run has finished, or where it is.
     pub fn status(&self) -> RunStatus {
         let task = self.tasks.len();
-        if crate::lifelong::run_over(&self.tasks, self.task_ids.len(), &self.config.lifelong) {
+        if super::lifelong::run_over(&self.tasks, self.task_ids.len(), &self.config.lifelong) {
             return RunStatus::Finished;
         }
         let task_timesteps = self

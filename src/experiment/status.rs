@@ -7,9 +7,9 @@
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
+use super::lifelong::{load_checkpoint, Run};
 use super::results::{release_success, ResultsError, RunResults, RunStatus, RELEASE_WINDOW};
 use crate::io::FileLock;
-use crate::lifelong::{load_checkpoint, Run};
 
 /// Iterations whose speed is averaged for the estimate.
 const SPEED_WINDOW: usize = 10;

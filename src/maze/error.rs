@@ -2,6 +2,9 @@
 
 use std::fmt;
 
+/// What a maze reference may be, for error messages (public as `shipped::EXPECTED`).
+pub const EXPECTED: &str = "a maze file (a path ending in .toml) or a shipped maze (l-maze, d-maze, 10-maze/01 .. 10-maze/10, 10-maze-v2/01 .. 10-maze-v2/10, corridors/e-1 .. corridors/s-3)";
+
 /// Why a maze could not be read, validated or generated. Display always starts with the
 /// file the maze came from (`<string>`, `<spec>` or `<generated>` when there is none), then
 /// names the field and says what was expected.
@@ -11,7 +14,7 @@ pub enum MazeError {
     #[error("{file}: cannot read the maze file: {error}")]
     Io { file: String, error: std::io::Error },
     /// A maze reference that is neither a `.toml` path nor a shipped maze's name.
-    #[error("{file}: no such maze: expected {}", super::shipped::EXPECTED)]
+    #[error("{file}: no such maze: expected {EXPECTED}")]
     Unknown { file: String },
     /// The text is not valid TOML for a maze (syntax, unknown key, wrong type); `message`
     /// is the TOML parser's, which names the line, column and key.

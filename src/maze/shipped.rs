@@ -14,6 +14,7 @@
 //! Nothing else is accepted, so a reference never depends on the working directory's
 //! contents: a name always means the compiled-in copy, a `.toml` path always a file.
 
+pub use super::error::EXPECTED;
 use super::{Maze, MazeError};
 
 /// One maze compiled into the library.
@@ -108,6 +109,3 @@ pub fn is_file(reference: &str) -> bool {
 pub fn is_reference(reference: &str) -> bool {
     is_file(reference) || find(reference).is_some()
 }
-
-/// What a maze reference may be, for error messages.
-pub const EXPECTED: &str = "a maze file (a path ending in .toml) or a shipped maze (l-maze, d-maze, 10-maze/01 .. 10-maze/10, 10-maze-v2/01 .. 10-maze-v2/10, corridors/e-1 .. corridors/s-3)";

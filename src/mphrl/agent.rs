@@ -966,7 +966,7 @@ fn build_primitives(
     obs_dim: usize,
     act_dim: usize,
 ) -> Result<Primitives, AgentError> {
-    let PrimitivesConfig::Learned { file, .. } = &config.primitives else {
+    let PrimitivesConfig::Learned { file } = &config.primitives else {
         return Ok(Primitives::HandDesigned(hand_designed(config)));
     };
     let file = file.as_ref().ok_or(AgentError::PrimitivesNotLearned)?;

@@ -49,7 +49,7 @@ pub fn assert_saved_state_continues<E: Env>(env: &mut E, action: &[f32]) {
 /// The rows of a run's `metrics.csv` without the wall-clock `steps_per_second` column:
 /// what must be identical between two runs of the same experiment.
 pub fn metric_rows(dir: &std::path::Path) -> Vec<String> {
-    let speed = mphrl::lifelong::METRICS_HEADER
+    let speed = mphrl::experiment::lifelong::METRICS_HEADER
         .iter()
         .position(|c| *c == "steps_per_second")
         .expect("metrics.csv has a steps_per_second column");

@@ -8,9 +8,11 @@ use clap::{Args, ValueEnum};
 
 use mphrl::env::Env;
 use mphrl::experiment::presets::World;
-use mphrl::experiment::primitives::{learn_corridor_primitives, world_env, HeldOut};
+use mphrl::experiment::primitives::{
+    learn_corridor_primitives, HeldOut, LearnPrimitivesConfig, PredictionLoss,
+};
 use mphrl::maze::Maze;
-use mphrl::mphrl::model_primitive::{LearnPrimitivesConfig, Learned, PredictionLoss};
+use mphrl::mphrl::model_primitive::Learned;
 
 use crate::shared::say;
 
@@ -101,7 +103,7 @@ impl LearnPrimitivesArgs {
         config
             .validate()
             .map_err(|e| anyhow::anyhow!("learn-primitives: {e}"))?;
-        let build = |m| world_env(world, m);
+        let build = |m| world.env(m);
         let learned = match (&self.eval, &self.out) {
             (Some(file), _) => {
                 let probe = build(Maze::shipped("corridors/e-1")?);

@@ -2,9 +2,9 @@
 //! otherwise; it also holds the signals that stop the run.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use mphrl::experiment::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
 use mphrl::experiment::TrainConfig;
 use mphrl::interrupt::Interrupt;
-use mphrl::lifelong::{IterationRecord, Observer, RunInfo, RunState, TaskRecord};
 
 /// A progress bar on a terminal, log lines otherwise or with --quiet. The bar counts
 /// the run's steps, as the log lines do; its length is the most the run can still

@@ -7,9 +7,9 @@ use anyhow::{bail, Result};
 use clap::Args;
 
 use mphrl::env::releases::record_releases;
+use mphrl::env::EnvConfig;
 use mphrl::env::{Env, PickPlace, PickPlaceConfig, StartDrop};
 use mphrl::evaluation::AgentController;
-use mphrl::experiment::EnvConfig;
 use mphrl::expert::{EarlyRelease, Expert};
 
 use crate::shared::{agent_fits, parse_task, say};
@@ -51,7 +51,9 @@ impl ReleasesArgs {
         // `--early-release` is the expert's.
         let expert = self.expert || self.early_release;
         let task = parse_task(&self.task, "--task")?;
-        let loaded = run.map(mphrl::lifelong::load_checkpoint).transpose()?;
+        let loaded = run
+            .map(mphrl::experiment::lifelong::load_checkpoint)
+            .transpose()?;
         let mut config = match &loaded {
             None => PickPlaceConfig::default(),
             Some((c, _)) => match &c.env {

@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::Args;
 
-use mphrl::env::Env;
-use mphrl::experiment::EnvConfig;
+use mphrl::env::{Env, EnvConfig};
 use mphrl::maze::Maze;
 use mphrl::render::{draw_decomposition, record_episode, write_episode_gif};
 
@@ -40,7 +39,7 @@ impl RenderArgs {
     /// Runs the episode, writes the picture and prints how the episode went.
     pub fn run(self) -> Result<()> {
         let (checkpoint, out) = (&self.checkpoint, &self.out);
-        let (config, agent) = mphrl::lifelong::load_checkpoint(checkpoint)?;
+        let (config, agent) = mphrl::experiment::lifelong::load_checkpoint(checkpoint)?;
         let fits = |obs: usize, act: usize| agent_fits(&agent, checkpoint, obs, act);
         let gif = out
             .extension()
@@ -77,9 +76,7 @@ impl RenderArgs {
             let maze = Maze::load(maze)?;
             let mut env = config
                 .env
-                .build(&mphrl::experiment::config::Task::Maze(Box::new(
-                    maze.clone(),
-                )));
+                .build(&mphrl::env::Task::Maze(Box::new(maze.clone())));
             fits(env.observation_dim(), env.action_dim())?;
             let every = if gif { self.frame_every } else { usize::MAX };
             let trace = record_episode(&agent, &mut *env, self.seed, Some(every), |_, _| {});

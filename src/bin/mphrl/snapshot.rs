@@ -26,7 +26,7 @@ impl SnapshotArgs {
             let results = mphrl::experiment::results::RunResults::load(&dir)?;
             let c = &results.config;
             let dest = self.into.join(&c.name).join(format!("seed-{}", c.seed));
-            let s = mphrl::lifelong::snapshot(&dir, &dest)?;
+            let s = mphrl::experiment::lifelong::snapshot(&dir, &dest)?;
             say!(
                 "{} -> {}: iteration {}, {} steps, {:.1} MB",
                 dir.display(),

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
+use mphrl::experiment::lifelong::Run;
 use mphrl::experiment::{presets, TrainConfig};
 use mphrl::interrupt::{Interrupt, OnSecond, EXIT_STOPPED};
-use mphrl::lifelong::Run;
 
 use crate::progress::Progress;
 use crate::shared::say;

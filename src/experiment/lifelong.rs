@@ -17,87 +17,15 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::{ActorState, Env, VecEnv};
+use super::config::{ConfigError, LifelongConfig, TrainConfig};
+use super::primitives::{learn_corridor_primitives, LearnError};
+use crate::env::{ActorState, Env, Task, TaskError, VecEnv};
 use crate::evaluation::{evaluate, release_success_rate, Evaluation};
-use crate::experiment::config::{ConfigError, Task, TaskError, TrainConfig};
-use crate::experiment::primitives::{learn_corridor_primitives, LearnError};
 use crate::io::{write_atomic, FileLock, LockError};
 use crate::mphrl::{
     Agent, AgentConfig, IterationStats, Method, MixturePolicy, PrimitivesConfig, TaskProgress,
 };
 use crate::tensorboard::{self, metric_tag, task_tag, EventWriter, Payload};
-
-/// The lifelong schedule (the paper's Algorithm 2 and its ablation switches).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LifelongConfig {
-    /// Environment steps a task may take before it is given up (steps).
-    pub task_budget: u64,
-    /// Moving success rate at which a task counts as solved.
-    pub success_threshold: f32,
-    /// Iterations in the moving average (restarted per task; only iterations in which
-    /// episodes ended count).
-    pub success_window: usize,
-    /// Iterations the moving average needs before a task can count as solved (1 to
-    /// `success_window`). The default, the full window, is the paper's "moving average
-    /// over 10 iterations"; 1 is the authors' code, which averages however many entries its
-    /// list holds, so a task can pass on one lucky iteration.
-    pub min_window: usize,
-    /// RESET per task: re-initialize the gating controller, its target, the value
-    /// baseline, the normalizer and the optimizers (the paper: on).
-    pub reset: bool,
-    /// Keep the gating controller across tasks (the "gating-controller transfer" ablation).
-    pub transfer_gating: bool,
-    /// Re-initialize the subpolicies for every task (the "subpolicy transfer" ablation;
-    /// always on for the PPO baseline, as in the paper).
-    pub reinit_subpolicies: bool,
-    /// Start from the subpolicies saved in this file (`policy-after-task-N.json` of an
-    /// earlier run).
-    pub start_from: Option<PathBuf>,
-    /// Every task after the N-th starts from the subpolicies saved after task N (the
-    /// "experience" experiment: the taskset lists tasks 1..N, then the tasks to relearn).
-    pub relearn_from: Option<usize>,
-    /// End the run at the first task that ran out of budget (the paper's tables leave the
-    /// tasks after an N/A empty); off: go on with the next task (the authors' code).
-    pub stop_at_unsolved: bool,
-}
-
-impl Default for LifelongConfig {
-    fn default() -> Self {
-        Self {
-            task_budget: 30_000_000,
-            success_threshold: 0.8,
-            success_window: 10,
-            min_window: 10,
-            reset: true,
-            transfer_gating: false,
-            reinit_subpolicies: false,
-            start_from: None,
-            relearn_from: None,
-            stop_at_unsolved: true,
-        }
-    }
-}
-
-impl LifelongConfig {
-    /// Checks every field's range for a run of `num_tasks` tasks (the key and range are in
-    /// the error).
-    pub fn validate(&self, num_tasks: usize) -> Result<(), crate::check::InvalidValue> {
-        use crate::check::{in_range, InvalidValue};
-        in_range("task_budget", self.task_budget, 1, 1_000_000_000_000)?;
-        in_range("success_threshold", self.success_threshold, 0.0, 1.0)?;
-        in_range("success_window", self.success_window, 1, 1_000_000)?;
-        in_range("min_window", self.min_window, 1, self.success_window)?;
-        match self.relearn_from {
-            Some(n) if n == 0 || n >= num_tasks => Err(InvalidValue::new(
-                "relearn_from",
-                format!("a task number in 1..{num_tasks} (tasks after it are relearned)"),
-                n,
-            )),
-            _ => Ok(()),
-        }
-    }
-}
 
 /// How a task ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -1033,19 +961,16 @@ pub fn load_checkpoint(path: &Path) -> Result<(TrainConfig, Agent), RunError> {
 
 /// The agent configuration a run in `dir` builds its agent from: `config.agent`, with
 /// learned primitives that have no file learned first (on the corridor environments, seeded
-/// by the run's seed) into `dir/primitives.json`, which an interrupted start reuses.
+/// by the run's seed, as [`TrainConfig::primitives_to_learn`] says) into
+/// `dir/primitives.json`, which an interrupted start reuses.
 fn learned_primitives_file(config: &TrainConfig, dir: &Path) -> Result<AgentConfig, RunError> {
     let mut agent = config.agent.clone();
-    if let PrimitivesConfig::Learned {
-        file: file @ None,
-        learn,
-    } = &mut agent.primitives
-    {
+    if let Some(learn) = config.primitives_to_learn() {
         let path = dir.join("primitives.json");
         if !path.exists() {
             let learned = learn_corridor_primitives(
                 &|m| config.env.build(&Task::Maze(Box::new(m))),
-                learn,
+                &learn,
                 config.seed,
                 |d, steps, loss, stats| {
                     tracing::info!(
@@ -1058,7 +983,7 @@ fn learned_primitives_file(config: &TrainConfig, dir: &Path) -> Result<AgentConf
             )?;
             learned.save(&path).map_err(|e| file_error(&path, e))?;
         }
-        *file = Some(path);
+        agent.primitives = PrimitivesConfig::Learned { file: Some(path) };
     }
     Ok(agent)
 }
