@@ -742,6 +742,62 @@ fn configuration_files_reject_unknown_keys_and_name_the_file() {
     );
 }
 
+#[test]
+fn the_old_form_of_the_learn_first_settings_loads_with_the_same_meaning() {
+    use mphrl::experiment::presets::{preset, World};
+    use mphrl::experiment::primitives::LearnPrimitivesConfig;
+    use mphrl::mphrl::PrimitivesConfig;
+    let learned = preset("point-10-maze-v2-learned").unwrap();
+    let new = learned.to_toml();
+    assert!(
+        new.contains("\n[learn_primitives]\nsteps = 1000000\n"),
+        "{new}"
+    );
+    assert!(!new.contains("[agent.primitives.learn"), "{new}");
+    // A hand-designed configuration writes no such section (its TOML is as it was).
+    let hand = preset("point-10-maze-v2-mphrl").unwrap().to_toml();
+    assert!(!hand.contains("learn_primitives"), "{hand}");
+    // The form written before: the settings inside `[agent.primitives]`.
+    let old = new.replace("[learn_primitives", "[agent.primitives.learn");
+    let back = TrainConfig::from_toml_str(&old, "old.toml").unwrap();
+    assert_eq!(back, learned);
+    assert_eq!(back.to_toml(), new);
+    assert_eq!(
+        back.primitives_to_learn(),
+        Some(World::Point.learn_primitives())
+    );
+    // Beside a file they were never used: dropped.
+    let learned_kind = "[agent.primitives]\nkind = \"learned\"\n";
+    let with_file = old.replace(
+        learned_kind,
+        &format!("{learned_kind}file = \"primitives.json\"\n"),
+    );
+    let c = TrainConfig::from_toml_str(&with_file, "file.toml").unwrap();
+    let file = Some(PathBuf::from("primitives.json"));
+    assert_eq!(c.agent.primitives, PrimitivesConfig::Learned { file });
+    assert_eq!((&c.learn_primitives, c.primitives_to_learn()), (&None, None));
+    // `kind = "learned"` alone learns them with the defaults, as it always did.
+    let bare =
+        format!("name = \"x\"\n[env]\nkind = \"point-maze\"\ntasks = [\"l-maze\"]\n{learned_kind}");
+    let c = TrainConfig::from_toml_str(&bare, "bare.toml").unwrap();
+    assert_eq!(
+        c.primitives_to_learn(),
+        Some(LearnPrimitivesConfig::default())
+    );
+    // Both forms at once: the old one is a key unknown today.
+    let both = new.replace(
+        learned_kind,
+        &format!("{learned_kind}\n[agent.primitives.learn]\nsteps = 5\n"),
+    );
+    let err = TrainConfig::from_toml_str(&both, "both.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("both.toml: ") && err.contains("unknown field `learn`"),
+        "{err}"
+    );
+}
+
 /// `edit` applied to the preset `name`, written as TOML and read back as `bad.toml`: the
 /// error message (none if the file is accepted).
 fn edited_preset_error(name: &str, edit: impl FnOnce(&mut TrainConfig)) -> Option<String> {
@@ -803,6 +859,11 @@ fn out_of_range_values_and_misfit_label_schemes_are_errors_naming_file_key_and_r
         }), "env.config.sim.contact_frequency", "(0, 10000]"),
         (arm, Box::new(|c| c.agent.primitives = PrimitivesConfig::Learned { file: None }),
             "agent.primitives.file", "corridor mazes only"),
+        (point, Box::new(|c| c.learn_primitives = Some(Default::default())), "learn_primitives",
+            "no such section unless agent.primitives is kind = \"learned\" without a file"),
+        ("point-10-maze-v2-learned", Box::new(|c| {
+            c.learn_primitives.as_mut().unwrap().agent.ppo.actors = 0;
+        }), "learn_primitives.agent.ppo.actors", "[1, 1024]"),
     ];
     for (preset, edit, key, range) in cases {
         let err = edited_preset_error(preset, edit)

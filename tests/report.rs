@@ -508,6 +508,44 @@ fn tables(results: &Path) -> Vec<String> {
     names
 }
 
+/// Every `config.toml` under `dir`.
+fn configurations(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            configurations(&path, out);
+        } else if path.file_name().is_some_and(|n| n == "config.toml") {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_committed_run_configuration_loads_and_the_learned_ones_still_learn_first() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    configurations(&root.join("results"), &mut files);
+    assert!(files.len() > 100, "{} configurations", files.len());
+    let mut learned = 0;
+    for file in &files {
+        let config =
+            mphrl::experiment::TrainConfig::from_file(file).unwrap_or_else(|e| panic!("{e}"));
+        // Those written with `[agent.primitives.learn]` (the form before `learn_primitives`)
+        // learn their primitives first with the settings they were written with.
+        let text = std::fs::read_to_string(file).unwrap();
+        if text.contains("[agent.primitives.learn]") {
+            learned += 1;
+            let learn = config.primitives_to_learn().expect("learns its primitives");
+            let steps = text
+                .split("[agent.primitives.learn]\nsteps = ")
+                .nth(1)
+                .unwrap();
+            assert_eq!(steps.lines().next(), Some(learn.steps.to_string().as_str()));
+        }
+    }
+    assert!(learned >= 10, "{learned} learned-primitives configurations");
+}
+
 #[test]
 fn make_sh_regenerates_the_committed_tables_byte_for_byte() {
     // In a copy of results/ (the script writes where it runs), with this build's binary;
