@@ -9,6 +9,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+use crate::common;
+
 /// The crate's top-level modules, bottom layer first: each uses only modules of the layers
 /// below its own (so two modules of one layer use neither the other).
 const LAYERS: &[&[&str]] = &[
@@ -351,25 +353,20 @@ fn circle(edges: &BTreeSet<Edge>) -> Option<Vec<String>> {
 
 /// Every `.rs` file under `src/` but the command line's (`src/bin/`, above everything).
 fn crate_sources() -> Vec<Source> {
-    fn walk(dir: &Path, root: &Path, out: &mut Vec<Source>) {
-        for entry in std::fs::read_dir(dir).unwrap() {
-            let path = entry.unwrap().path();
-            let name = path
-                .strip_prefix(root)
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let rust =
+        |p: &Path| p.extension().is_some_and(|e| e == "rs") && !p.starts_with(root.join("bin"));
+    common::files_under(&root, &rust)
+        .into_iter()
+        .map(|p| {
+            let name = p
+                .strip_prefix(&root)
                 .unwrap()
                 .to_string_lossy()
                 .replace('\\', "/");
-            if path.is_dir() && name != "bin" {
-                walk(&path, root, out);
-            } else if name.ends_with(".rs") {
-                out.push((name, std::fs::read_to_string(&path).unwrap()));
-            }
-        }
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut out = Vec::new();
-    walk(&root, &root, &mut out);
-    out
+            (name, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect()
 }
 
 #[test]

@@ -775,7 +775,10 @@ fn the_old_form_of_the_learn_first_settings_loads_with_the_same_meaning() {
     let c = TrainConfig::from_toml_str(&with_file, "file.toml").unwrap();
     let file = Some(PathBuf::from("primitives.json"));
     assert_eq!(c.agent.primitives, PrimitivesConfig::Learned { file });
-    assert_eq!((&c.learn_primitives, c.primitives_to_learn()), (&None, None));
+    assert_eq!(
+        (&c.learn_primitives, c.primitives_to_learn()),
+        (&None, None)
+    );
     // `kind = "learned"` alone learns them with the defaults, as it always did.
     let bare =
         format!("name = \"x\"\n[env]\nkind = \"point-maze\"\ntasks = [\"l-maze\"]\n{learned_kind}");

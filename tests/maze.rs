@@ -1,6 +1,8 @@
 //! Mazes: the shipped files, hand-computed geometry, labels and path distances, validation
 //! errors, TOML round trips, the generator and the picture.
 
+use crate::common;
+
 use std::path::{Path, PathBuf};
 
 use mphrl::maze::{generate, Direction, GenerateParams, Maze, MazeError, MazeSpec, Rect};
@@ -20,20 +22,9 @@ fn load(relative: &str) -> Maze {
 
 /// Every `.toml` file under `mazes/`, sorted.
 fn shipped_files() -> Vec<PathBuf> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for entry in std::fs::read_dir(dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                walk(&path, out);
-            } else if path.extension().is_some_and(|e| e == "toml") {
-                out.push(path);
-            }
-        }
-    }
-    let mut files = Vec::new();
-    walk(&mazes_dir(), &mut files);
-    files.sort();
-    files
+    common::files_under(&mazes_dir(), &|p| {
+        p.extension().is_some_and(|e| e == "toml")
+    })
 }
 
 fn directions(maze: &Maze) -> Vec<Direction> {

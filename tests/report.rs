@@ -3,6 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common;
+
 use mphrl::experiment::lifelong::METRICS_HEADER;
 use mphrl::experiment::presets;
 use mphrl::experiment::report::{resample, tasks_solved, Report};
@@ -508,23 +510,10 @@ fn tables(results: &Path) -> Vec<String> {
     names
 }
 
-/// Every `config.toml` under `dir`.
-fn configurations(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            configurations(&path, out);
-        } else if path.file_name().is_some_and(|n| n == "config.toml") {
-            out.push(path);
-        }
-    }
-}
-
 #[test]
 fn every_committed_run_configuration_loads_and_the_learned_ones_still_learn_first() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = Vec::new();
-    configurations(&root.join("results"), &mut files);
+    let files = common::files_under(&root.join("results"), &|p| p.ends_with("config.toml"));
     assert!(files.len() > 100, "{} configurations", files.len());
     let mut learned = 0;
     for file in &files {

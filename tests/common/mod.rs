@@ -1,8 +1,28 @@
 //! Helpers shared by the integration tests.
 
+use std::path::{Path, PathBuf};
+
 use mphrl::env::{Env, VecEnv};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// Every file under `dir`, at any depth, that `keep` takes, sorted.
+pub fn files_under(dir: &Path, keep: &dyn Fn(&Path) -> bool) -> Vec<PathBuf> {
+    fn walk(dir: &Path, keep: &dyn Fn(&Path) -> bool, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(&path, keep, out);
+            } else if keep(&path) {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(dir, keep, &mut files);
+    files.sort();
+    files
+}
 
 /// Steps `v` `steps` times with uniform random actions (seeded by `seed`) and returns the
 /// bit patterns of every reward and every observation along the way: equal traces mean
