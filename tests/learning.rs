@@ -787,6 +787,17 @@ fn the_old_form_of_the_learn_first_settings_loads_with_the_same_meaning() {
         c.primitives_to_learn(),
         Some(LearnPrimitivesConfig::default())
     );
+    // ... which is the same experiment as those defaults written out.
+    let explicit = TrainConfig {
+        learn_primitives: Some(LearnPrimitivesConfig::default()),
+        ..c.clone()
+    };
+    assert!(c.same_experiment(&explicit) && explicit.same_experiment(&c));
+    let other = TrainConfig {
+        learn_primitives: Some(World::Point.learn_primitives()),
+        ..c.clone()
+    };
+    assert!(!c.same_experiment(&other));
     // Both forms at once: the old one is a key unknown today.
     let both = new.replace(
         learned_kind,

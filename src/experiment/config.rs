@@ -152,7 +152,8 @@ impl TrainConfig {
     }
 
     /// Parses a configuration from TOML text; `file` names it in errors. The form written
-    /// before `learn_primitives` had its own section is read too ([`upgraded_legacy`]).
+    /// before `learn_primitives` had its own section (`[agent.primitives.learn]`) is read
+    /// too, with the same meaning.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
         let parsed = match upgraded_legacy(text) {
             Some(table) => toml::Value::Table(table).try_into(),
@@ -197,10 +198,12 @@ impl TrainConfig {
 
     /// The configuration as TOML without the keys an experiment's identity ignores: the
     /// thread count always; with `continuing`, also the name, the evaluation and the tasks
-    /// ([`TrainConfig::continues`] compares those itself).
+    /// ([`TrainConfig::continues`] compares those itself). The learn-first settings are
+    /// those the run uses (an absent section is its defaults).
     fn compared(&self, continuing: bool) -> String {
         let mut c = TrainConfig {
             threads: None,
+            learn_primitives: self.primitives_to_learn(),
             ..self.clone()
         };
         if continuing {
