@@ -3,10 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common;
+
+use mphrl::experiment::lifelong::METRICS_HEADER;
 use mphrl::experiment::presets;
 use mphrl::experiment::report::{resample, tasks_solved, Report};
 use mphrl::experiment::results::{RunResults, RunStatus};
-use mphrl::lifelong::METRICS_HEADER;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir()
@@ -26,7 +28,7 @@ fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: 
     config.seed = seed;
     // These runs go on after a task that ran out of budget (the authors' schedule).
     config.lifelong.stop_at_unsolved = false;
-    if let mphrl::experiment::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
+    if let mphrl::env::EnvConfig::PointMaze { tasks, .. } = &mut config.env {
         tasks.truncate(3);
     }
     std::fs::create_dir_all(dir).unwrap();
@@ -506,6 +508,31 @@ fn tables(results: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
+}
+
+#[test]
+fn every_committed_run_configuration_loads_and_the_learned_ones_still_learn_first() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let files = common::files_under(&root.join("results"), &|p| p.ends_with("config.toml"));
+    assert!(files.len() > 100, "{} configurations", files.len());
+    let mut learned = 0;
+    for file in &files {
+        let config =
+            mphrl::experiment::TrainConfig::from_file(file).unwrap_or_else(|e| panic!("{e}"));
+        // Those written with `[agent.primitives.learn]` (the form before `learn_primitives`)
+        // learn their primitives first with the settings they were written with.
+        let text = std::fs::read_to_string(file).unwrap();
+        if text.contains("[agent.primitives.learn]") {
+            learned += 1;
+            let learn = config.primitives_to_learn().expect("learns its primitives");
+            let steps = text
+                .split("[agent.primitives.learn]\nsteps = ")
+                .nth(1)
+                .unwrap();
+            assert_eq!(steps.lines().next(), Some(learn.steps.to_string().as_str()));
+        }
+    }
+    assert!(learned >= 10, "{learned} learned-primitives configurations");
 }
 
 #[test]
