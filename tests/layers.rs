@@ -17,7 +17,9 @@ const LAYERS: &[&[&str]] = &[
     &["check", "interrupt", "io", "maze", "nn", "robot"],
     &["sim", "tensorboard"],
     &["env"],
-    &["expert", "motion_reference", "mphrl", "replay"],
+    &["expert", "motion_reference", "mphrl"],
+    // Its reference rollouts drive the scripted expert.
+    &["replay"],
     &["evaluation"],
     &["render"],
     &["experiment"],
