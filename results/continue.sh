@@ -5,8 +5,9 @@
 #   results/continue.sh [--jobs N] [--every SECONDS]   (from the crate directory; 2 jobs,
 #                                                        copies every 900 s)
 #
-# 1. Every committed copy in results/checkpoints that runs/ lacks is copied there, so the
-#    runs resume where the repository left them (`run.lock` dropped: no process owns it).
+# 1. Every run of the queue that runs/ lacks is copied there from the repository: its
+#    resumable copy in results/checkpoints, so it resumes where the repository left it
+#    (`run.lock` dropped: no process owns it), or its files in results/runs if it finished.
 # 2. `mphrl sweep` runs the queue below, `--jobs` at a time under `nice -n 10`, resuming
 #    what is there and skipping what finished: seed 0 of every entry of QUEUE in its order,
 #    then seeds 1 and 2 of SEEDS. A sweep starts the next entry as soon as a job is free.
@@ -30,25 +31,33 @@ export MPHRL
 
 # Most important first (issues 24-26; results/README, "Where the long runs stand"): the
 # ant 10-Maze pair on `mujoco-motion` (MPHRL's task 1 is what issue 24 still needs), the
-# arm's pair through its eight tasks, the ant's single tasks, the arm's variants.
+# arm's pair through its eight tasks, the ant's single tasks, the arm's variants. The ant's
+# runs on `mujoco-motion` are configuration files named apart from the presets' earlier
+# runs on `mass-matrix-per-step` (results/runs keeps those under the presets' names).
 QUEUE="results/ant-10-maze/mujoco-motion/mphrl.toml 8-pick-place-ppo
 results/ant-10-maze/mujoco-motion/ppo.toml 8-pick-place-mphrl
-ant-l-maze-mphrl ant-l-maze-ppo ant-d-maze-mphrl ant-d-maze-ppo
+results/ant-l-maze/mujoco-motion/mphrl.toml results/ant-l-maze/mujoco-motion/ppo.toml
+results/ant-d-maze/mujoco-motion/mphrl.toml results/ant-d-maze/mujoco-motion/ppo.toml
 8-pick-place-action-only 8-pick-place-box-only 8-pick-place-noise-5-20"
 SEEDS="results/ant-10-maze/mujoco-motion/mphrl.toml results/ant-10-maze/mujoco-motion/ppo.toml"
-
-for copy in results/checkpoints/*/seed-*; do
-  run=runs/${copy#results/checkpoints/}
-  [ -e "$run" ] && continue
-  mkdir -p "$(dirname "$run")"
-  cp -r "$copy" "$run"
-  rm -f "$run/run.lock"
-done
 
 # The queue's run directories, as the sweep names them (`--out` of each command).
 # shellcheck disable=SC2086
 dirs=$( { "$MPHRL" sweep --list --seeds 0 $QUEUE; "$MPHRL" sweep --list --seeds 1,2 $SEEDS; } \
   | sed -n 's/.* --out \([^ ]*\) .*/\1/p')
+
+# A run runs/ lacks starts from its resumable copy, or, finished, from its files in
+# results/runs (which the sweep then skips).
+for run in $dirs; do
+  [ -e "$run" ] && continue
+  for copy in "results/checkpoints/${run#runs/}" "results/runs/${run#runs/}"; do
+    [ -d "$copy" ] || continue
+    mkdir -p "$(dirname "$run")"
+    cp -r "$copy" "$run"
+    rm -f "$run/run.lock"
+    break
+  done
+done
 # shellcheck disable=SC2086
 sh results/keep.sh --every "$every" $dirs &
 keep=$!

@@ -55,6 +55,9 @@ done
 # The ant 10-Maze on `mujoco-motion` (the presets' setting since 2026-12-19; its runs began as
 # task-1 runs and went on, README "More tasks for a run").
 report ant-10-maze-mujoco-motion ant-10-maze-mujoco-motion-mphrl ant-10-maze-mujoco-motion-ppo
+# The single tasks on it (results/ant-{l,d}-maze/mujoco-motion/*.toml, named apart likewise).
+report ant-l-maze-mujoco-motion ant-l-maze-mujoco-motion-mphrl ant-l-maze-mujoco-motion-ppo
+report ant-d-maze-mujoco-motion ant-d-maze-mujoco-motion-mphrl ant-d-maze-mujoco-motion-ppo
 report 8-pick-place 8-pick-place-mphrl 8-pick-place-ppo
 report 8-pick-place-noise-5-20 8-pick-place-noise-5-20 8-pick-place-ppo
 report 8-pick-place-box-only 8-pick-place-box-only 8-pick-place-ppo
