@@ -7,7 +7,7 @@ use crate::common;
 
 use mphrl::experiment::lifelong::METRICS_HEADER;
 use mphrl::experiment::presets;
-use mphrl::experiment::report::{resample, tasks_solved, Report};
+use mphrl::experiment::report::{resample, tasks_solved, Bound, RatioOf, Report};
 use mphrl::experiment::results::{RunResults, RunStatus};
 
 fn scratch(name: &str) -> PathBuf {
@@ -161,8 +161,19 @@ fn means_stds_totals_and_the_ratio_by_hand() {
     // PPO totals 18000 and 24000: mean 21000, std 3000.
     let t = pg.total_cell();
     assert_eq!((t.mean(), t.std()), (Some(21000.0), Some(3000.0)));
-    assert_eq!(report.ratios.len(), 1);
-    assert!((report.ratios[0].value.unwrap() - 7000.0 / 21000.0).abs() < 1e-12);
+    // The total, then task 1: means 7000 / 21000 and 2000 / 6000; the spread is over the
+    // pairs of seeds that solved (totals: one MPHRL seed against 18000 and 24000).
+    assert_eq!(report.ratios.len(), 2);
+    let (total, first) = (&report.ratios[0], &report.ratios[1]);
+    assert_eq!((total.of, first.of), (RatioOf::Total, RatioOf::FirstTask));
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(close(total.value.unwrap(), 7000.0 / 21000.0));
+    let (lo, hi) = total.pairs.unwrap();
+    assert!(close(lo, 7000.0 / 24000.0) && close(hi, 7000.0 / 18000.0));
+    assert!(close(first.value.unwrap(), 2000.0 / 6000.0));
+    let (lo, hi) = first.pairs.unwrap();
+    assert!(close(lo, 1000.0 / 7000.0) && close(hi, 3000.0 / 5000.0));
+    assert_eq!((total.bound, first.bound), (None, None));
     assert_eq!(report.scale(), 1e3);
 
     let md = report.markdown();
@@ -259,6 +270,27 @@ fn unsolved_everywhere_is_na_and_a_run_in_progress_says_so() {
     );
     let md = report.markdown();
     assert!(md.contains("(MPHRL, 2 seeds, in progress)"), "{md}");
+
+    // Against PPO seeds that solved task 1 in 2000 and 4000 steps: MPHRL's seed 1 still on
+    // it bounds task 1's ratio from below only if no MPHRL seed ran out of budget there.
+    let p = root.join("p");
+    run_dir(&p, "point-10-maze-ppo", 0, &[(2000, true)], Some(1000));
+    let q = root.join("q");
+    run_dir(&q, "point-10-maze-ppo", 1, &[(4000, true)], Some(1000));
+    let report = load(&[a.clone(), b.clone(), p.clone(), q.clone()]);
+    let first = &report.ratios[1];
+    assert_eq!((first.value, first.bound), (None, None));
+    let report = load(&[b.clone(), p.clone(), q.clone()]);
+    let (total, first) = (&report.ratios[0], &report.ratios[1]);
+    assert_eq!(first.bound, Some(Bound::AtLeast(5000.0 / 3000.0)));
+    assert_eq!((total.value, total.bound), (None, None));
+    assert!(
+        report.markdown().contains(
+            "Ratio of task 1 timesteps point-10-maze-mphrl / point-10-maze-ppo: above 1.667"
+        ),
+        "{}",
+        report.markdown()
+    );
     // A single run in progress alone; every seed unsolved is a plain N/A.
     run_dir(
         &a,

@@ -1,7 +1,8 @@
 //! Reports in the paper's format from run directories: the table of timesteps to reach the
 //! success threshold per task (mean ± std over seeds, N/A where the budget ran out, and
-//! the total), the learning curves of every group over seeds, and the ratio of total
-//! timesteps MPHRL / PPO. Runs are grouped by their configuration's name (the preset).
+//! the total), the learning curves of every group over seeds, and the ratios of timesteps
+//! MPHRL / PPO (the total and task 1's, with their spread over pairs of seeds). Runs are
+//! grouped by their configuration's name (the preset).
 
 use std::path::{Path, PathBuf};
 
@@ -233,26 +234,131 @@ fn method_name(m: Method) -> &'static str {
     }
 }
 
-/// The ratio of total timesteps of an MPHRL group to a PPO group on the same tasks.
+/// What a [`Ratio`] compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RatioOf {
+    /// The total timesteps over the taskset.
+    Total,
+    /// Task 1's timesteps: the source task, where the paper's MPHRL is the slower.
+    FirstTask,
+}
+
+/// A bound on a [`Ratio`] while it has no value: the steps the seeds have spent so far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// Every PPO seed has its figure and MPHRL's seeds have spent this many times PPO's
+    /// mean, with some still training (or out of budget): the ratio is at least this.
+    AtLeast(f64),
+    /// The other way round: the ratio is at most this.
+    AtMost(f64),
+}
+
+/// MPHRL's timesteps over PPO's, for an MPHRL group and a PPO group on the same tasks.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ratio {
     /// The MPHRL group.
     pub mphrl: String,
     /// The PPO group.
     pub ppo: String,
-    /// Mean total of the MPHRL group / mean total of the PPO group; `None` when a group
-    /// has no total yet (no seed solved every task, or a run is in progress).
+    /// The total or task 1.
+    pub of: RatioOf,
+    /// Mean of the MPHRL group / mean of the PPO group, over the seeds that solved (every
+    /// task, for the total); `None` while a seed of either is still on it, or when a group
+    /// has no seed that solved.
     pub value: Option<f64>,
+    /// With a value and more than one pair of seeds: the smallest and the largest ratio of
+    /// one MPHRL seed's steps to one PPO seed's, over every pair (the spread over seeds).
+    pub pairs: Option<(f64, f64)>,
+    /// Without a value: what the steps spent so far bound it by, if they do.
+    pub bound: Option<Bound>,
+}
+
+/// Per seed: its steps on the figure and whether they are final (solved), or `None` for a
+/// seed that has not reached it yet.
+fn seed_figures(cell: &Cell) -> Vec<Option<(u64, bool)>> {
+    let done = cell.solved.iter().map(|&t| Some((t, true)));
+    let open = cell.running.iter().map(|&t| Some((t, false)));
+    done.chain(open)
+        .chain(std::iter::repeat_n(None, cell.pending))
+        .collect()
+}
+
+impl Ratio {
+    /// The ratio of `mphrl`'s to `ppo`'s `of`. A seed whose budget ran out has neither:
+    /// the cell does not keep its steps.
+    fn new(mphrl: &Group, ppo: &Group, of: RatioOf) -> Self {
+        let cell = |g: &Group| match of {
+            RatioOf::Total => g.total_cell(),
+            RatioOf::FirstTask => g.task_cell(0),
+        };
+        let (a, b) = (cell(mphrl), cell(ppo));
+        let settled = |c: &Cell| c.running.is_empty() && c.pending == 0;
+        let value = match of {
+            RatioOf::Total if mphrl.in_progress() || ppo.in_progress() => None,
+            _ if !settled(&a) || !settled(&b) => None,
+            _ => a.mean().zip(b.mean()).map(|(x, y)| x / y),
+        };
+        let pairs = value.and_then(|_| {
+            let r = a
+                .solved
+                .iter()
+                .flat_map(|&x| b.solved.iter().map(move |&y| x as f64 / y as f64));
+            let r: Vec<f64> = r.collect();
+            (r.len() > 1).then(|| {
+                r.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                        (lo.min(v), hi.max(v))
+                    })
+            })
+        });
+        // A seed without a final figure will need at least the steps it has spent.
+        let spent = |c: &Cell| {
+            let f = seed_figures(c);
+            let budgets = c.unsolved;
+            (f.iter().all(Option::is_some) && budgets == 0).then(|| {
+                let steps: Vec<(u64, bool)> = f.into_iter().flatten().collect();
+                let mean = steps.iter().map(|&(t, _)| t as f64).sum::<f64>() / steps.len() as f64;
+                (mean, steps.iter().all(|&(_, exact)| exact))
+            })
+        };
+        let bound = match (value, spent(&a), spent(&b)) {
+            (None, Some((x, false)), Some((y, true))) => Some(Bound::AtLeast(x / y)),
+            (None, Some((x, true)), Some((y, false))) => Some(Bound::AtMost(x / y)),
+            _ => None,
+        };
+        Self {
+            mphrl: mphrl.name.clone(),
+            ppo: ppo.name.clone(),
+            of,
+            value,
+            pairs,
+            bound,
+        }
+    }
 }
 
 impl std::fmt::Display for Ratio {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "total timesteps {} / {}: ", self.mphrl, self.ppo)?;
-        match self.value {
-            Some(v) => write!(f, "{v:.3}"),
-            None => write!(
+        let of = match self.of {
+            RatioOf::Total => "total timesteps",
+            RatioOf::FirstTask => "task 1 timesteps",
+        };
+        write!(f, "{of} {} / {}: ", self.mphrl, self.ppo)?;
+        match (self.value, self.pairs, self.bound) {
+            (Some(v), Some((lo, hi)), _) => write!(f, "{v:.3} (seed pairs {lo:.3}-{hi:.3})"),
+            (Some(v), None, _) => write!(f, "{v:.3}"),
+            (None, _, Some(Bound::AtLeast(b))) => {
+                write!(
+                    f,
+                    "above {b:.3} (MPHRL's seeds so far, some not solved yet)"
+                )
+            }
+            (None, _, Some(Bound::AtMost(b))) => {
+                write!(f, "below {b:.3} (PPO's seeds so far, some not solved yet)")
+            }
+            (None, _, None) => write!(
                 f,
-                "N/A (a group has no total: unsolved tasks or runs in progress)"
+                "N/A (a group has no figure: unsolved tasks or runs in progress)"
             ),
         }
     }
@@ -274,7 +380,8 @@ pub struct Report {
     pub groups: Vec<Group>,
     /// Row labels of the tasks: number and maze name.
     pub tasks: Vec<String>,
-    /// MPHRL / PPO for each pair of groups of different methods.
+    /// MPHRL / PPO for each pair of groups of different methods: the total, then task 1
+    /// (for a taskset of more than one task).
     pub ratios: Vec<Ratio>,
 }
 
@@ -325,12 +432,10 @@ impl Report {
         let mut ratios = Vec::new();
         for a in groups.iter().filter(|g| g.method == Method::Mphrl) {
             for b in groups.iter().filter(|g| g.method == Method::Ppo) {
-                let total = |g: &Group| Some(g).filter(|g| !g.in_progress())?.total_cell().mean();
-                ratios.push(Ratio {
-                    mphrl: a.name.clone(),
-                    ppo: b.name.clone(),
-                    value: total(a).zip(total(b)).map(|(x, y)| x / y),
-                });
+                ratios.push(Ratio::new(a, b, RatioOf::Total));
+                if first.task_ids.len() > 1 {
+                    ratios.push(Ratio::new(a, b, RatioOf::FirstTask));
+                }
             }
         }
         Ok(Self {
