@@ -29,11 +29,13 @@ pub struct SimConfig {
     pub contact_skin: f32,
     /// Compute each multibody's mass matrix once per physics step instead of after every
     /// solver iteration (the patched Rapier's per-step freeze, `vendor/rapier3d.patch`):
-    /// cheaper, not exact; `false` (Rapier's behaviour) in the faithful setting.
+    /// cheaper, not exact; `false` (Rapier's behaviour) in the faithful setting. `true`
+    /// needs the `rapier-patch` feature.
     pub mass_matrix_per_step: bool,
     /// Joint limits with MuJoCo's soft-constraint law (the patched Rapier's
     /// `MujocoSoftLimits`, from `limit_solref` and `limit_solimp`) instead of Rapier's stiff
-    /// multibody limits; `false` (Rapier's limits) in the faithful setting.
+    /// multibody limits; `false` (Rapier's limits) in the faithful setting. `true` needs the
+    /// `rapier-patch` feature.
     pub mujoco_limits: bool,
     /// MuJoCo's `solreflimit` when `mujoco_limits`: time constant (s) and damping ratio.
     pub limit_solref: [f32; 2],
