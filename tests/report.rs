@@ -150,13 +150,17 @@ fn means_stds_totals_and_the_ratio_by_hand() {
     assert_eq!(mg.task_cell(1).std(), Some(0.0));
     let c = mg.task_cell(2);
     assert_eq!(
-        (c.solved.clone(), c.unsolved, c.seeds()),
+        (c.solved.clone(), c.unsolved.len(), c.seeds()),
         (vec![2000], 2, 3)
     );
     assert_eq!(c.text(1e3), "2.0 ± 0.0 (1/3 seeds)");
     // Only seed 0 solved every task: 1000 + 4000 + 2000.
     let t = mg.total_cell();
-    assert_eq!((t.mean(), t.unsolved), (Some(7000.0), 2));
+    // Seeds 1 and 2 ran out of budget after 4000 + 9000 steps on top of task 1's.
+    assert_eq!(
+        (t.mean(), t.unsolved.clone()),
+        (Some(7000.0), vec![15000, 16000])
+    );
     assert_eq!(t.text(1e3), "7.0 ± 0.0 (1/3 seeds)");
     // PPO totals 18000 and 24000: mean 21000, std 3000.
     let t = pg.total_cell();
@@ -271,15 +275,17 @@ fn unsolved_everywhere_is_na_and_a_run_in_progress_says_so() {
     let md = report.markdown();
     assert!(md.contains("(MPHRL, 2 seeds, in progress)"), "{md}");
 
-    // Against PPO seeds that solved task 1 in 2000 and 4000 steps: MPHRL's seed 1 still on
-    // it bounds task 1's ratio from below only if no MPHRL seed ran out of budget there.
+    // Against PPO seeds that solved task 1 in 2000 and 4000 steps, MPHRL's seeds bound task
+    // 1's ratio from below: the one still on it and the one out of budget (9000 steps)
+    // would each have needed more than they spent.
     let p = root.join("p");
     run_dir(&p, "point-10-maze-ppo", 0, &[(2000, true)], Some(1000));
     let q = root.join("q");
     run_dir(&q, "point-10-maze-ppo", 1, &[(4000, true)], Some(1000));
     let report = load(&[a.clone(), b.clone(), p.clone(), q.clone()]);
     let first = &report.ratios[1];
-    assert_eq!((first.value, first.bound), (None, None));
+    assert_eq!(first.value, None);
+    assert_eq!(first.bound, Some(Bound::AtLeast(7000.0 / 3000.0)));
     let report = load(&[b.clone(), p.clone(), q.clone()]);
     let (total, first) = (&report.ratios[0], &report.ratios[1]);
     assert_eq!(first.bound, Some(Bound::AtLeast(5000.0 / 3000.0)));

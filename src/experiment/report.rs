@@ -70,8 +70,8 @@ pub enum ReportError {
 pub struct Cell {
     /// Timesteps of the seeds that reached the threshold (steps).
     pub solved: Vec<u64>,
-    /// Seeds whose budget ran out.
-    pub unsolved: usize,
+    /// Steps of the seeds whose budget ran out (steps; the total: the run's steps in all).
+    pub unsolved: Vec<u64>,
     /// Steps so far of the seeds still on it (steps).
     pub running: Vec<u64>,
     /// Seeds that have not reached it yet.
@@ -81,7 +81,7 @@ pub struct Cell {
 impl Cell {
     /// Seeds in the group.
     pub fn seeds(&self) -> usize {
-        self.solved.len() + self.unsolved + self.running.len() + self.pending
+        self.solved.len() + self.unsolved.len() + self.running.len() + self.pending
     }
 
     /// Mean timesteps over the seeds that solved it (steps).
@@ -119,7 +119,7 @@ impl Cell {
                 s / scale,
                 of(self.solved.len())
             ),
-            _ if self.unsolved > 0 => format!("N/A{}", of(self.unsolved)),
+            _ if !self.unsolved.is_empty() => format!("N/A{}", of(self.unsolved.len())),
             _ => String::new(),
         };
         if let Some(&most) = self.running.iter().max() {
@@ -164,7 +164,7 @@ impl Group {
         for r in &self.runs {
             match (r.tasks.get(task), r.status()) {
                 (Some(t), _) if t.solved => cell.solved.push(t.timesteps),
-                (Some(_), _) => cell.unsolved += 1,
+                (Some(t), _) => cell.unsolved.push(t.timesteps),
                 (
                     None,
                     RunStatus::InProgress {
@@ -188,7 +188,7 @@ impl Group {
                 RunStatus::Finished if r.tasks.iter().all(|t| t.solved) => {
                     cell.solved.push(r.tasks.iter().map(|t| t.timesteps).sum())
                 }
-                RunStatus::Finished => cell.unsolved += 1,
+                RunStatus::Finished => cell.unsolved.push(r.total_timesteps()),
             }
         }
         cell
@@ -274,18 +274,23 @@ pub struct Ratio {
 }
 
 /// Per seed: its steps on the figure and whether they are final (solved), or `None` for a
-/// seed that has not reached it yet.
+/// seed that has not reached it yet. A seed out of budget has spent its steps and would
+/// need more.
 fn seed_figures(cell: &Cell) -> Vec<Option<(u64, bool)>> {
     let done = cell.solved.iter().map(|&t| Some((t, true)));
-    let open = cell.running.iter().map(|&t| Some((t, false)));
+    let open = cell
+        .running
+        .iter()
+        .chain(&cell.unsolved)
+        .map(|&t| Some((t, false)));
     done.chain(open)
         .chain(std::iter::repeat_n(None, cell.pending))
         .collect()
 }
 
 impl Ratio {
-    /// The ratio of `mphrl`'s to `ppo`'s `of`. A seed whose budget ran out has neither:
-    /// the cell does not keep its steps.
+    /// The ratio of `mphrl`'s to `ppo`'s `of`. A seed whose budget ran out counts toward
+    /// a bound (it would have needed more than its steps), never toward the value.
     fn new(mphrl: &Group, ppo: &Group, of: RatioOf) -> Self {
         let cell = |g: &Group| match of {
             RatioOf::Total => g.total_cell(),
@@ -314,8 +319,7 @@ impl Ratio {
         // A seed without a final figure will need at least the steps it has spent.
         let spent = |c: &Cell| {
             let f = seed_figures(c);
-            let budgets = c.unsolved;
-            (f.iter().all(Option::is_some) && budgets == 0).then(|| {
+            f.iter().all(Option::is_some).then(|| {
                 let steps: Vec<(u64, bool)> = f.into_iter().flatten().collect();
                 let mean = steps.iter().map(|&(t, _)| t as f64).sum::<f64>() / steps.len() as f64;
                 (mean, steps.iter().all(|&(_, exact)| exact))
@@ -350,11 +354,14 @@ impl std::fmt::Display for Ratio {
             (None, _, Some(Bound::AtLeast(b))) => {
                 write!(
                     f,
-                    "above {b:.3} (MPHRL's seeds so far, some not solved yet)"
+                    "above {b:.3} (the steps MPHRL's seeds spent, not all solved)"
                 )
             }
             (None, _, Some(Bound::AtMost(b))) => {
-                write!(f, "below {b:.3} (PPO's seeds so far, some not solved yet)")
+                write!(
+                    f,
+                    "below {b:.3} (the steps PPO's seeds spent, not all solved)"
+                )
             }
             (None, _, None) => write!(
                 f,
