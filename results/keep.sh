@@ -21,8 +21,11 @@ MPHRL=${MPHRL:-target/release/mphrl}
 export MPHRL
 while true; do
   $once || sleep "$every"
-  # Only the runs that have a checkpoint yet (a queue's later runs start later).
-  started=$(for d in "$@"; do [ -f "$d/checkpoint.bin" ] && echo "$d"; done)
+  # Only the runs that have a checkpoint yet (a queue's later runs start later) and whose
+  # results are not in results/runs (a finished run moved there has no copy to keep).
+  started=$(for d in "$@"; do
+    [ -f "$d/checkpoint.bin" ] && [ ! -d "results/runs/$(basename "$(dirname "$d")")/$(basename "$d")" ] && echo "$d"
+  done)
   if [ -z "$started" ]; then $once && break; continue; fi
   # The copies are named by each run's configuration name (what `snapshot` prints).
   # shellcheck disable=SC2086
