@@ -297,12 +297,11 @@ impl Ratio {
             RatioOf::FirstTask => g.task_cell(0),
         };
         let (a, b) = (cell(mphrl), cell(ppo));
+        // No seed still on it (for the total: no run in progress).
         let settled = |c: &Cell| c.running.is_empty() && c.pending == 0;
-        let value = match of {
-            RatioOf::Total if mphrl.in_progress() || ppo.in_progress() => None,
-            _ if !settled(&a) || !settled(&b) => None,
-            _ => a.mean().zip(b.mean()).map(|(x, y)| x / y),
-        };
+        let value = (settled(&a) && settled(&b))
+            .then(|| a.mean().zip(b.mean()).map(|(x, y)| x / y))
+            .flatten();
         let pairs = value.and_then(|_| {
             let r = a
                 .solved
