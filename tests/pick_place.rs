@@ -7,8 +7,8 @@ use mphrl::env::pick_place::{check_action, TASKS};
 use mphrl::env::stacker::{target_position, BoxState, Stacker, StackerState, BOX_HALF};
 use mphrl::env::stage::{potential, Stage};
 use mphrl::env::{
-    Env, Failure, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceError, PickPlaceTask,
-    StartDrop, VecEnv,
+    ActionError, Env, Failure, LabelScheme, PickPlace, PickPlaceConfig, PickPlaceError,
+    PickPlaceTask, StartDrop, VecEnv,
 };
 use mphrl::expert::{gravity_torques, run_expert, JointPd};
 use mphrl::robot::{self, stacker};
@@ -339,12 +339,24 @@ fn bad_task_names_and_actions_are_errors() {
     env.reset(0, &mut obs);
     let saved = env.save_state();
     let e = env.try_step(&[0.0; 4], &mut obs).unwrap_err();
-    assert!(matches!(e, PickPlaceError::ActionLength(4)), "{e}");
+    assert!(
+        matches!(
+            e,
+            PickPlaceError::Action(ActionError::Length {
+                found: 4,
+                expected: 5
+            })
+        ),
+        "{e}"
+    );
     let e = env
         .try_step(&[0.0, f32::NAN, 0.0, 0.0, 0.0], &mut obs)
         .unwrap_err();
     assert!(
-        matches!(e, PickPlaceError::NonFiniteAction { index: 1, .. }),
+        matches!(
+            e,
+            PickPlaceError::Action(ActionError::NonFinite { index: 1, .. })
+        ),
         "{e}"
     );
     assert!(check_action(&[0.0, 0.0, f32::INFINITY, 0.0, 0.0]).is_err());

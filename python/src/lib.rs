@@ -186,21 +186,9 @@ fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
 }
 
-/// Checks that `action` has `dim` finite entries.
+/// Checks that `action` has `dim` finite entries, naming it `which` in the error.
 fn check_action(action: &[f32], dim: usize, which: &str) -> PyResult<()> {
-    if action.len() != dim {
-        return Err(value_error(format!(
-            "{which}: {} values, the environment takes {dim}",
-            action.len()
-        )));
-    }
-    match action.iter().position(|a| !a.is_finite()) {
-        Some(i) => Err(value_error(format!(
-            "{which}: entry {i} is {}, not a finite number",
-            action[i]
-        ))),
-        None => Ok(()),
-    }
+    mphrl::env::check_action(action, dim).map_err(|e| value_error(format!("{which}: {e}")))
 }
 
 /// The static description of a world, shared by `Env` and `VecEnv`.

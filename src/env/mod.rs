@@ -328,6 +328,44 @@ pub trait Env: Send {
     fn shapes(&self) -> Vec<crate::sim::Shape>;
 }
 
+/// An action an environment cannot take.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ActionError {
+    /// An action vector of the wrong length.
+    #[error("action of {found} values, expected {expected}")]
+    Length {
+        /// The action's length.
+        found: usize,
+        /// The environment's action dimension.
+        expected: usize,
+    },
+    /// An action with a NaN or infinite entry.
+    #[error("action entry {index} is {value}, expected a finite number")]
+    NonFinite {
+        /// The entry's index.
+        index: usize,
+        /// Its value.
+        value: f32,
+    },
+}
+
+/// Checks that `action` has `dim` finite entries (an environment's action dimension).
+pub fn check_action(action: &[f32], dim: usize) -> Result<(), ActionError> {
+    if action.len() != dim {
+        return Err(ActionError::Length {
+            found: action.len(),
+            expected: dim,
+        });
+    }
+    match action.iter().position(|a| !a.is_finite()) {
+        Some(index) => Err(ActionError::NonFinite {
+            index,
+            value: action[index],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// A saved environment state that does not fit the environment.
 #[derive(Debug, thiserror::Error)]
 #[error("environment state: {0}")]

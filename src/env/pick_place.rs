@@ -51,7 +51,9 @@ use rand_chacha::ChaCha8Rng;
 use super::stacker::{target_position, Stacker, BOX_HALF, NUM_BOXES};
 use super::stage::{potential, Geometry, Stage, StageOutcome, NUM_STAGES};
 use super::start_drop::StartDrop;
-use super::{layout, Env, EnvSpec, EnvStateError, Failure, Info, LabelScheme, Labels, Step};
+use super::{
+    layout, ActionError, Env, EnvSpec, EnvStateError, Failure, Info, LabelScheme, Labels, Step,
+};
 use crate::check::{self, InvalidValue};
 use crate::sim::SimConfig;
 
@@ -93,12 +95,10 @@ pub enum PickPlaceError {
     /// A task name that is not one of `task-0` .. `task-7`.
     #[error("unknown pick-and-place task `{0}` (expected task-0 .. task-7)")]
     UnknownTask(String),
-    /// An action vector of the wrong length.
-    #[error("action of {0} values, expected 5 (root, shoulder, elbow, wrist, grasp)")]
-    ActionLength(usize),
-    /// An action with a NaN or infinite entry.
-    #[error("action entry {index} is {value}, expected a finite number")]
-    NonFiniteAction { index: usize, value: f32 },
+    /// An action of the wrong length (5: root, shoulder, elbow, wrist, grasp) or with a
+    /// non-finite entry.
+    #[error(transparent)]
+    Action(#[from] ActionError),
 }
 
 /// A task of 8-Pickup&Place by index 0..8.
@@ -260,7 +260,7 @@ impl PickPlace {
         );
         let spec = EnvSpec {
             observation_layout: layout,
-            action_dim: 5,
+            action_dim: ACTION_DIM,
             reward_terms: &REWARD_TERMS,
             horizon: config.horizon,
             label_schemes: &SCHEMES,
@@ -452,18 +452,12 @@ impl PickPlace {
     }
 }
 
-/// Checks that `action` has 5 finite entries.
+/// The arm's action dimension: root, shoulder, elbow, wrist, grasp.
+pub const ACTION_DIM: usize = 5;
+
+/// Checks that `action` has 5 finite entries (root, shoulder, elbow, wrist, grasp).
 pub fn check_action(action: &[f32]) -> Result<(), PickPlaceError> {
-    if action.len() != 5 {
-        return Err(PickPlaceError::ActionLength(action.len()));
-    }
-    match action.iter().position(|a| !a.is_finite()) {
-        Some(index) => Err(PickPlaceError::NonFiniteAction {
-            index,
-            value: action[index],
-        }),
-        None => Ok(()),
-    }
+    Ok(super::check_action(action, ACTION_DIM)?)
 }
 
 impl Env for PickPlace {

@@ -5,6 +5,7 @@
 
 use super::config::{LifelongConfig, TrainConfig};
 use super::primitives::LearnPrimitivesConfig;
+use crate::check::InvalidValue;
 use crate::env::{
     AntMaze, AntMazeConfig, Env, EnvConfig, LabelScheme, PickPlaceConfig, PointMaze,
     PointMazeConfig, StartDrop,
@@ -81,15 +82,24 @@ impl World {
         }
     }
 
-    /// The world's environment on `maze` in its default configuration
-    /// (`PointMazeConfig::default()`, `AntMazeConfig::default()`): where `mphrl
-    /// learn-primitives` learns and scores primitives. A run that learns its own learns them
-    /// in its configured environment instead.
-    pub fn env(self, maze: Maze) -> Box<dyn Env> {
-        match self {
-            World::Point => Box::new(PointMaze::new(maze, PointMazeConfig::default())),
-            World::Ant => Box::new(AntMaze::new(maze, AntMazeConfig::default())),
+    /// The world's environment as its maze presets configure it (`PointMazeConfig::default()`,
+    /// [`ant_maze_config`]), as a builder from a maze: where `mphrl learn-primitives` learns
+    /// and scores primitives. A run that learns its own learns them in its configured
+    /// environment instead.
+    ///
+    /// Errors when this build cannot simulate that configuration (the ant's `mujoco-motion`
+    /// setting needs the `rapier-patch` feature), naming the setting.
+    pub fn env(self) -> Result<impl Fn(Maze) -> Box<dyn Env>, InvalidValue> {
+        let ant = ant_maze_config();
+        if self == World::Ant {
+            ant.validate()?;
         }
+        Ok(move |maze| -> Box<dyn Env> {
+            match self {
+                World::Point => Box::new(PointMaze::new(maze, PointMazeConfig::default())),
+                World::Ant => Box::new(AntMaze::new(maze, ant.clone())),
+            }
+        })
     }
 
     /// How the world learns corridor primitives: [`LearnPrimitivesConfig`]'s defaults,
@@ -582,5 +592,28 @@ mod tests {
         let v2 = preset("point-10-maze-v2-ppo").unwrap();
         assert_eq!(v2.lifelong.success_threshold, 0.7);
         assert_eq!(v2.agent.method, Method::Ppo);
+    }
+
+    /// `learn-primitives --world ant` learns on the ant the presets run: the same steps as
+    /// the presets' environment, not the default (stiff-limited) ant's.
+    #[test]
+    fn the_worlds_environment_is_its_presets() {
+        let maze = || Maze::shipped("corridors/e-1").unwrap();
+        let rollout = |mut env: Box<dyn Env>| {
+            let mut obs = vec![0.0; env.observation_dim()];
+            env.reset(3, &mut obs);
+            let action: Vec<f32> = (0..env.action_dim())
+                .map(|i| 0.9 - 0.3 * i as f32)
+                .collect();
+            for _ in 0..40 {
+                env.step(&action, &mut obs);
+            }
+            obs
+        };
+        let ours = rollout(World::Ant.env().unwrap()(maze()));
+        let presets = Box::new(AntMaze::new(maze(), ant_maze_config()));
+        assert_eq!(ours, rollout(presets));
+        let default = Box::new(AntMaze::new(maze(), AntMazeConfig::default()));
+        assert_ne!(ours, rollout(default));
     }
 }

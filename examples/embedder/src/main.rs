@@ -6,6 +6,7 @@
 //! Run: `cargo run` (here); test: `cargo test`.
 
 use mphrl::env::ant::AntBody;
+use mphrl::experiment::presets::World;
 use mphrl::replay::reference_rollouts;
 use mphrl::sim::SimConfig;
 use rapier3d::prelude::*;
@@ -82,6 +83,12 @@ mod tests {
         for name in ["faithful", "fast", "rapier-contacts"] {
             assert!(SimConfig::setting(name).is_ok(), "{name}");
         }
+        // The ant presets' environment (where `learn-primitives --world ant` learns) too.
+        match World::Ant.env() {
+            Ok(_) => panic!("the ant presets' mujoco-motion was taken without the patch"),
+            Err(e) => assert_eq!(e.key, "sim.mass_matrix_per_step"),
+        }
+        assert!(World::Point.env().is_ok());
     }
 
     #[test]

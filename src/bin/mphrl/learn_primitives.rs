@@ -19,7 +19,8 @@ use crate::shared::say;
 /// `mphrl learn-primitives`'s arguments.
 #[derive(Args)]
 pub struct LearnPrimitivesArgs {
-    /// The body whose primitives are learned, in its default environment configuration.
+    /// The body whose primitives are learned, in its maze presets' environment (the ant on
+    /// `mujoco-motion`).
     #[arg(long, value_enum, default_value_t = WorldArg::Point)]
     world: WorldArg,
     /// Output file (JSON).
@@ -103,7 +104,9 @@ impl LearnPrimitivesArgs {
         config
             .validate()
             .map_err(|e| anyhow::anyhow!("learn-primitives: {e}"))?;
-        let build = |m| world.env(m);
+        let build = world
+            .env()
+            .map_err(|e| anyhow::anyhow!("learn-primitives --world: {e}"))?;
         let learned = match (&self.eval, &self.out) {
             (Some(file), _) => {
                 let probe = build(Maze::shipped("corridors/e-1")?);
