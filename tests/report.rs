@@ -7,7 +7,7 @@ use crate::common;
 
 use mphrl::experiment::lifelong::METRICS_HEADER;
 use mphrl::experiment::presets;
-use mphrl::experiment::report::{resample, tasks_solved, Bound, RatioOf, Report};
+use mphrl::experiment::report::{resample, tasks_solved, Bound, Group, Level, RatioOf, Report};
 use mphrl::experiment::results::{RunResults, RunStatus};
 
 fn scratch(name: &str) -> PathBuf {
@@ -21,8 +21,9 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A run directory of `preset` (3 tasks of the 10-Maze, so runs end early) with the given
 /// finished tasks (timesteps, solved) and, if in progress, the steps of the current task.
-/// The curve has one iteration per 1000 steps; the moving success rate is the task's
-/// fraction of its steps, the return the iteration's total timesteps / 1000.
+/// The curve has one iteration per 1000 steps, each with an episode; the moving success
+/// rate is the task's fraction of its steps, the return the iteration's total timesteps /
+/// 1000.
 fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: Option<u64>) {
     let mut config = presets::preset(preset).unwrap();
     config.seed = seed;
@@ -62,6 +63,7 @@ fn run_dir(dir: &Path, preset: &str, seed: u64, tasks: &[(u64, bool)], running: 
             row[2] = total.to_string();
             row[3] = s.to_string();
             row[5] = (s as f64 / steps as f64).to_string();
+            row[8] = "1".into(); // an episode ended: the iteration counts in the window
             row[6] = if iteration == 1 {
                 "NaN".into()
             } else {
@@ -230,6 +232,7 @@ fn means_stds_totals_and_the_ratio_by_hand() {
     for f in [
         "table.md",
         "table.csv",
+        "levels.csv",
         "curves.svg",
         "curves.png",
         "tasks.svg",
@@ -574,6 +577,130 @@ fn every_committed_run_configuration_loads_and_the_learned_ones_still_learn_firs
 }
 
 #[test]
+fn levels_below_the_threshold_and_evaluations_by_hand() {
+    use Level::{Evaluation, MovingSuccess};
+    let root = scratch("levels");
+    let m: Vec<PathBuf> = (0..2).map(|s| root.join(format!("m{s}"))).collect();
+    let p = root.join("p");
+    // MPHRL: task 1 in 20 iterations (moving success i/20), task 2 5 iterations in.
+    for (seed, dir) in m.iter().enumerate() {
+        run_dir(
+            dir,
+            "point-10-maze-mphrl",
+            seed as u64,
+            &[(20000, true)],
+            Some(5000),
+        );
+    }
+    // PPO: task 1 in 12 iterations (i/12), task 2 3 iterations in.
+    run_dir(&p, "point-10-maze-ppo", 0, &[(12000, true)], Some(3000));
+    let eval = METRICS_HEADER
+        .iter()
+        .position(|c| *c == "eval_success_rate")
+        .unwrap();
+    // MPHRL seed 0 evaluates at iterations 5 (50 %) and 15 (87.5 %), seed 1 at 15 only
+    // (50 %); PPO only in task 2 (iteration 14).
+    let evaluations = |at: Vec<(usize, &'static str)>| {
+        move |i: usize, f: &mut Vec<String>| {
+            if let Some(&(_, v)) = at.iter().find(|(line, _)| *line == i) {
+                f[eval] = v.into();
+            }
+        }
+    };
+    edit_metrics(&m[0], evaluations(vec![(5, "0.5"), (15, "0.875")]));
+    edit_metrics(&m[1], evaluations(vec![(15, "0.5")]));
+    edit_metrics(&p, evaluations(vec![(14, "1")]));
+    let report = load(&[m.clone(), vec![p.clone()]].concat());
+    let (mg, pg) = (&report.groups[0], &report.groups[1]);
+    let levels = [0.5, 0.6, 0.7, 0.8].map(MovingSuccess);
+    assert_eq!(mg.levels(), [&levels[..], &[Evaluation(0.8)]].concat());
+    let at = |g: &Group, task: usize, level: Level| g.level_cell(task, level);
+    // i/20 reaches 50 % at iteration 10, 60 % at 12, 80 % at 16.
+    assert_eq!(at(mg, 0, levels[0]).solved, [10000, 10000]);
+    assert_eq!(at(mg, 0, levels[1]).solved, [12000, 12000]);
+    assert_eq!(at(mg, 0, levels[3]).solved, [16000, 16000]);
+    // Seed 0's evaluation reached 80 % at iteration 15; seed 1's task ended without.
+    let e = at(mg, 0, Evaluation(0.8));
+    assert_eq!((e.solved, e.unsolved), (vec![15000], vec![20000]));
+    // i/12 passes 80 % at 10, but no level counts before a full window of 10 iterations.
+    for l in levels {
+        assert_eq!(at(pg, 0, l).solved, [10000], "{l}");
+    }
+    // PPO did not evaluate in task 1: unmeasured there, not out of budget.
+    let e = at(pg, 0, Evaluation(0.8));
+    assert_eq!((e.unmeasured, e.solved.len(), e.unsolved.len()), (1, 0, 0));
+    assert_eq!(e.text(1e3), "not measured");
+    // Task 2 is in progress for every level, task 3 not reached.
+    assert_eq!(at(mg, 1, levels[0]).running, [5000, 5000]);
+    assert_eq!(at(pg, 2, levels[0]).text(1e3), "not reached");
+
+    // Task 1's ratios at the levels both report, but the threshold (the table's ratio).
+    let ratios: Vec<(RatioOf, Option<f64>)> = report
+        .level_ratios
+        .iter()
+        .map(|r| (r.of, r.value))
+        .collect();
+    assert_eq!(
+        ratios,
+        [
+            (RatioOf::FirstTaskAt(levels[0]), Some(1.0)),
+            (RatioOf::FirstTaskAt(levels[1]), Some(1.2)),
+            (RatioOf::FirstTaskAt(levels[2]), Some(1.4)),
+            (RatioOf::FirstTaskAt(Evaluation(0.8)), None),
+        ]
+    );
+    let md = report.markdown();
+    assert!(
+        md.contains("| 1 (10-Maze 01) | 10.0 ± 0.0 | 12.0 ± 0.0 | 14.0 ± 0.0 | 16.0 ± 0.0 | 15.0 ± 0.0 (1/2 seeds) |"),
+        "{md}"
+    );
+    assert!(
+        md.contains(
+            "| 1 (10-Maze 01) | 10.0 ± 0.0 | 10.0 ± 0.0 | 10.0 ± 0.0 | 10.0 ± 0.0 | not measured |"
+        ),
+        "{md}"
+    );
+    assert!(md.contains("Ratio of task 1 timesteps to moving 60% point-10-maze-mphrl / point-10-maze-ppo: 1.200 (seed pairs 1.200-1.200)"), "{md}");
+    let csv = report.levels_csv();
+    assert!(
+        csv.contains("point-10-maze-mphrl,MPHRL,1,evaluation 80%,15000.0,0.0,1,2,0\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 3 * (5 + 5));
+}
+
+/// The moving success level at a run's own threshold is where its lifelong loop ended each
+/// task: in every reported run (results/runs, results/checkpoints), finished or training.
+/// (Some runs kept elsewhere predate `min_window` and solved on a partly filled window.)
+#[test]
+fn the_threshold_level_is_where_every_committed_run_solved_its_tasks() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let tasks_csv = |p: &Path| p.ends_with("tasks.csv");
+    let runs = [
+        common::files_under(&root.join("runs"), &tasks_csv),
+        common::files_under(&root.join("checkpoints"), &tasks_csv),
+    ]
+    .concat();
+    let mut tasks = 0;
+    for file in &runs {
+        let run = RunResults::load(file.parent().unwrap()).unwrap();
+        let level = Level::MovingSuccess(run.config.lifelong.success_threshold);
+        for (k, t) in run.tasks.iter().enumerate() {
+            let expected = t.solved.then_some(t.timesteps);
+            assert_eq!(
+                level.reached(&run, k),
+                expected,
+                "{}: task {}",
+                file.display(),
+                k + 1
+            );
+            tasks += 1;
+        }
+    }
+    assert!(tasks > 500, "{tasks} tasks");
+}
+
+#[test]
 fn make_sh_regenerates_the_committed_tables_byte_for_byte() {
     // In a copy of results/ (the script writes where it runs), with this build's binary;
     // mazes/ too, where unfinished runs' later tasks take their names from.
@@ -596,7 +723,7 @@ fn make_sh_regenerates_the_committed_tables_byte_for_byte() {
     assert!(committed.len() >= 20, "{committed:?}");
     assert_eq!(tables(&work.join("results")), committed);
     for name in &committed {
-        for file in ["table.md", "table.csv"] {
+        for file in ["table.md", "table.csv", "levels.csv"] {
             let read =
                 |dir: &Path| std::fs::read(dir.join("results").join(name).join(file)).unwrap();
             assert!(

@@ -1,8 +1,10 @@
 //! Reports in the paper's format from run directories: the table of timesteps to reach the
 //! success threshold per task (mean ± std over seeds, N/A where the budget ran out, and
 //! the total), the learning curves of every group over seeds, and the ratios of timesteps
-//! MPHRL / PPO (the total and task 1's, with their spread over pairs of seeds). Runs are
-//! grouped by their configuration's name (the preset).
+//! MPHRL / PPO (the total and task 1's, with their spread over pairs of seeds), and per
+//! task the timesteps to lower levels of the moving training success and to a successful
+//! evaluation, with task 1's ratios at each. Runs are grouped by their configuration's
+//! name (the preset).
 
 use std::path::{Path, PathBuf};
 
@@ -76,12 +78,19 @@ pub struct Cell {
     pub running: Vec<u64>,
     /// Seeds that have not reached it yet.
     pub pending: usize,
+    /// Seeds whose task ran without the measure (an evaluation level in a task the run
+    /// did not evaluate).
+    pub unmeasured: usize,
 }
 
 impl Cell {
     /// Seeds in the group.
     pub fn seeds(&self) -> usize {
-        self.solved.len() + self.unsolved.len() + self.running.len() + self.pending
+        self.solved.len()
+            + self.unsolved.len()
+            + self.running.len()
+            + self.pending
+            + self.unmeasured
     }
 
     /// Mean timesteps over the seeds that solved it (steps).
@@ -133,12 +142,85 @@ impl Cell {
                 format!("{text}, {running}")
             };
         }
-        if text.is_empty() {
-            "not reached".into()
-        } else {
-            text
+        match (text.is_empty(), self.unmeasured) {
+            (true, 0) => "not reached".into(),
+            (true, _) => "not measured".into(),
+            (false, _) => text,
         }
     }
+}
+
+/// A level of a task's progress that a run reaches at some step of the task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Level {
+    /// The moving training success rate at this fraction, read as the lifelong loop reads
+    /// its threshold (the mean over at least `min_window` iterations of the task in which
+    /// episodes ended).
+    MovingSuccess(f32),
+    /// An evaluation (episodes from the task's standard start) whose success rate with the
+    /// sampled action reached this fraction.
+    Evaluation(f32),
+    /// The same with the mean action.
+    EvaluationMeanAction(f32),
+}
+
+impl Level {
+    /// The steps into task `task` (0-based) after which `run` first stood at the level, if
+    /// it did.
+    pub fn reached(self, run: &RunResults, task: usize) -> Option<u64> {
+        // The loop compares f32s, and metrics.csv holds them exactly.
+        let at = |rate: f64, level: f32| rate as f32 >= level;
+        let min_window = run.config.lifelong.min_window;
+        let mut window = 0;
+        run.curve
+            .iter()
+            .filter(|p| p.task == task)
+            .find(|p| {
+                window += usize::from(p.episodes > 0);
+                match self {
+                    Level::MovingSuccess(l) => window >= min_window && at(p.moving_success_rate, l),
+                    Level::Evaluation(l) => at(p.eval_success_rate, l),
+                    Level::EvaluationMeanAction(l) => at(p.eval_mean_action_success_rate, l),
+                }
+            })
+            .map(|p| p.task_timesteps)
+    }
+
+    /// Whether `run` measured the level's quantity in task `task`: always for the moving
+    /// success, for an evaluation level when some evaluation of the task logged it.
+    pub fn measured(self, run: &RunResults, task: usize) -> bool {
+        let column: fn(&CurvePoint) -> f64 = match self {
+            Level::MovingSuccess(_) => return true,
+            Level::Evaluation(_) => |p| p.eval_success_rate,
+            Level::EvaluationMeanAction(_) => |p| p.eval_mean_action_success_rate,
+        };
+        run.curve
+            .iter()
+            .any(|p| p.task == task && column(p).is_finite())
+    }
+}
+
+impl std::fmt::Display for Level {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let percent = |l: f32| 100.0 * l;
+        match *self {
+            Level::MovingSuccess(l) => write!(f, "moving {:.0}%", percent(l)),
+            Level::Evaluation(l) => write!(f, "evaluation {:.0}%", percent(l)),
+            Level::EvaluationMeanAction(l) => {
+                write!(f, "evaluation {:.0}%, mean action", percent(l))
+            }
+        }
+    }
+}
+
+/// The moving training success levels reported below a group's threshold.
+const LOWER_LEVELS: [f32; 3] = [0.5, 0.6, 0.7];
+
+/// Whether some run of `g` has a finite value of `column` (an evaluation's).
+fn evaluates(g: &Group, column: fn(&CurvePoint) -> f64) -> bool {
+    g.runs
+        .iter()
+        .any(|r| r.curve.iter().any(|p| column(p).is_finite()))
 }
 
 /// The runs of one configuration name.
@@ -176,6 +258,50 @@ impl Group {
             }
         }
         cell
+    }
+
+    /// The cell of task `task` (0-based) at `level`: a seed whose task ended (solved or out
+    /// of budget) before the level counts as out of budget there, one whose task ended
+    /// without an evaluation as unmeasured at an evaluation level.
+    pub fn level_cell(&self, task: usize, level: Level) -> Cell {
+        let mut cell = Cell::default();
+        for r in &self.runs {
+            match (level.reached(r, task), r.tasks.get(task), r.status()) {
+                (Some(steps), _, _) => cell.solved.push(steps),
+                (None, Some(_), _) if !level.measured(r, task) => cell.unmeasured += 1,
+                (None, Some(t), _) => cell.unsolved.push(t.timesteps),
+                (
+                    None,
+                    None,
+                    RunStatus::InProgress {
+                        task: now,
+                        task_timesteps,
+                    },
+                ) if now == task => cell.running.push(task_timesteps),
+                _ => cell.pending += 1,
+            }
+        }
+        cell
+    }
+
+    /// The levels reported for the group: the moving training success at 50, 60 and 70 %
+    /// (those below its threshold) and at its threshold, then, when its runs evaluate, the
+    /// first evaluation at its threshold (sampled action; mean action).
+    pub fn levels(&self) -> Vec<Level> {
+        let own = self.runs[0].config.lifelong.success_threshold;
+        let mut levels: Vec<Level> = LOWER_LEVELS
+            .into_iter()
+            .filter(|&l| l < own)
+            .chain([own])
+            .map(Level::MovingSuccess)
+            .collect();
+        if evaluates(self, |p| p.eval_success_rate) {
+            levels.push(Level::Evaluation(own));
+        }
+        if evaluates(self, |p| p.eval_mean_action_success_rate) {
+            levels.push(Level::EvaluationMeanAction(own));
+        }
+        levels
     }
 
     /// The total: per seed the sum over its tasks, for the seeds that solved every task;
@@ -235,12 +361,14 @@ fn method_name(m: Method) -> &'static str {
 }
 
 /// What a [`Ratio`] compares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RatioOf {
     /// The total timesteps over the taskset.
     Total,
     /// Task 1's timesteps: the source task, where the paper's MPHRL is the slower.
     FirstTask,
+    /// Task 1's timesteps to a level (the threshold's dependence on where it is set).
+    FirstTaskAt(Level),
 }
 
 /// A bound on a [`Ratio`] while it has no value: the steps the seeds have spent so far.
@@ -284,7 +412,7 @@ fn seed_figures(cell: &Cell) -> Vec<Option<(u64, bool)>> {
         .chain(&cell.unsolved)
         .map(|&t| Some((t, false)));
     done.chain(open)
-        .chain(std::iter::repeat_n(None, cell.pending))
+        .chain(std::iter::repeat_n(None, cell.pending + cell.unmeasured))
         .collect()
 }
 
@@ -295,10 +423,11 @@ impl Ratio {
         let cell = |g: &Group| match of {
             RatioOf::Total => g.total_cell(),
             RatioOf::FirstTask => g.task_cell(0),
+            RatioOf::FirstTaskAt(level) => g.level_cell(0, level),
         };
         let (a, b) = (cell(mphrl), cell(ppo));
         // No seed still on it (for the total: no run in progress).
-        let settled = |c: &Cell| c.running.is_empty() && c.pending == 0;
+        let settled = |c: &Cell| c.running.is_empty() && c.pending == 0 && c.unmeasured == 0;
         let value = (settled(&a) && settled(&b))
             .then(|| a.mean().zip(b.mean()).map(|(x, y)| x / y))
             .flatten();
@@ -343,8 +472,9 @@ impl Ratio {
 impl std::fmt::Display for Ratio {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let of = match self.of {
-            RatioOf::Total => "total timesteps",
-            RatioOf::FirstTask => "task 1 timesteps",
+            RatioOf::Total => "total timesteps".to_string(),
+            RatioOf::FirstTask => "task 1 timesteps".to_string(),
+            RatioOf::FirstTaskAt(level) => format!("task 1 timesteps to {level}"),
         };
         write!(f, "{of} {} / {}: ", self.mphrl, self.ppo)?;
         match (self.value, self.pairs, self.bound) {
@@ -389,6 +519,9 @@ pub struct Report {
     /// MPHRL / PPO for each pair of groups of different methods: the total, then task 1
     /// (for a taskset of more than one task).
     pub ratios: Vec<Ratio>,
+    /// MPHRL / PPO of task 1 at each level both groups of a pair report, but the moving
+    /// success at the threshold (that is task 1's ratio above).
+    pub level_ratios: Vec<Ratio>,
 }
 
 impl Report {
@@ -436,11 +569,19 @@ impl Report {
             })
             .collect();
         let mut ratios = Vec::new();
+        let mut level_ratios = Vec::new();
         for a in groups.iter().filter(|g| g.method == Method::Mphrl) {
             for b in groups.iter().filter(|g| g.method == Method::Ppo) {
                 ratios.push(Ratio::new(a, b, RatioOf::Total));
                 if first.task_ids.len() > 1 {
                     ratios.push(Ratio::new(a, b, RatioOf::FirstTask));
+                }
+                let own = Level::MovingSuccess(a.runs[0].config.lifelong.success_threshold);
+                let theirs = b.levels();
+                for level in a.levels() {
+                    if level != own && theirs.contains(&level) {
+                        level_ratios.push(Ratio::new(a, b, RatioOf::FirstTaskAt(level)));
+                    }
                 }
             }
         }
@@ -448,6 +589,7 @@ impl Report {
             groups,
             tasks,
             ratios,
+            level_ratios,
         })
     }
 
@@ -534,6 +676,38 @@ impl Report {
                 md += &format!("Ratio of {r}\n");
             }
         }
+        md += &format!(
+            "\nTimesteps into each task to lower levels of the moving training success and to \
+             a successful evaluation ({unit}), mean ± std over seeds. \"moving X%\": the \
+             moving training success rate at X %, read as the threshold is (over a full \
+             window of iterations); \"evaluation X%\": the first evaluation (episodes from \
+             the task's standard start) whose success rate reached X %, with the sampled or \
+             the mean action. N/A: the task ended (solved or out of budget) before the level; \"not measured\": it \
+             ended without an evaluation.\n"
+        );
+        for g in &self.groups {
+            let levels = g.levels();
+            md += &format!("\n{}:\n\n| Task |", g.header());
+            for l in &levels {
+                md += &format!(" {l} |");
+            }
+            md += "\n|---|";
+            md += &"---|".repeat(levels.len());
+            md += "\n";
+            for (k, label) in self.tasks.iter().enumerate() {
+                md += &format!("| {label} |");
+                for &l in &levels {
+                    md += &format!(" {} |", g.level_cell(k, l).text(scale));
+                }
+                md += "\n";
+            }
+        }
+        if !self.level_ratios.is_empty() {
+            md += "\n";
+            for r in &self.level_ratios {
+                md += &format!("Ratio of {r}\n");
+            }
+        }
         md
     }
 
@@ -548,17 +722,32 @@ impl Report {
                 .map(move |(task, c)| (g, task, c))
         });
         for (g, task, c) in rows {
-            let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.1}"));
             csv += &format!(
-                "{},{},{task},{},{},{},{},{}\n",
+                "{},{},{task},{}\n",
                 g.name,
                 method_name(g.method),
-                number(c.mean()),
-                number(c.std()),
-                c.solved.len(),
-                c.seeds(),
-                c.running.len()
+                csv_cell(&c)
             );
+        }
+        csv
+    }
+
+    /// `levels.csv`, long format: one row per group, task and level, timesteps in steps.
+    pub fn levels_csv(&self) -> String {
+        let mut csv =
+            String::from("group,method,task,level,mean,std,seeds_solved,seeds,seeds_in_progress\n");
+        for g in &self.groups {
+            for k in 0..self.tasks.len() {
+                for l in g.levels() {
+                    csv += &format!(
+                        "{},{},{},{l},{}\n",
+                        g.name,
+                        method_name(g.method),
+                        k + 1,
+                        csv_cell(&g.level_cell(k, l))
+                    );
+                }
+            }
         }
         csv
     }
@@ -576,11 +765,6 @@ impl Report {
         let grid: Vec<f64> = (1..=GRID_POINTS)
             .map(|i| end * i as f64 / GRID_POINTS as f64)
             .collect();
-        let evaluates = |g: &Group, column: fn(&CurvePoint) -> f64| {
-            g.runs
-                .iter()
-                .any(|r| r.curve.iter().any(|p| column(p).is_finite()))
-        };
         let evaluation = |g: &Group, column: fn(&CurvePoint) -> f64| {
             evaluates(g, column).then(|| resample(&g.runs, &grid, column))
         };
@@ -640,14 +824,19 @@ impl Report {
         }
     }
 
-    /// Writes `table.md`, `table.csv`, `curves.svg` and `curves.png` into `dir` (created if
-    /// needed).
+    /// Writes `table.md`, `table.csv`, `levels.csv`, `curves.svg`, `curves.png`, `tasks.svg`
+    /// and `tasks.png` into `dir` (created if needed).
     pub fn write(&self, dir: &Path) -> Result<(), ReportError> {
         std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
             file: dir.display().to_string(),
             source,
         })?;
-        for (name, text) in [("table.md", self.markdown()), ("table.csv", self.csv())] {
+        let files = [
+            ("table.md", self.markdown()),
+            ("table.csv", self.csv()),
+            ("levels.csv", self.levels_csv()),
+        ];
+        for (name, text) in files {
             let file = dir.join(name);
             write_atomic(&file, text.as_bytes()).map_err(|source| ReportError::Io {
                 file: file.display().to_string(),
@@ -696,6 +885,20 @@ impl Report {
             },
         }
     }
+}
+
+/// A cell's CSV fields: mean and std (steps, one decimal; empty without a figure), seeds
+/// that reached it, seeds, seeds still on it.
+fn csv_cell(c: &Cell) -> String {
+    let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.1}"));
+    format!(
+        "{},{},{},{},{}",
+        number(c.mean()),
+        number(c.std()),
+        c.solved.len(),
+        c.seeds(),
+        c.running.len()
+    )
 }
 
 /// Tasks solved by each point of `grid` (steps), over `runs`: a seed counts the tasks

@@ -54,6 +54,9 @@ pub struct CurvePoint {
     pub mean_return: f64,
     /// Environment steps per second of wall time in the iteration (steps/s).
     pub steps_per_second: f64,
+    /// Episodes that ended in the iteration (only iterations with some count towards the
+    /// moving success rate's window).
+    pub episodes: u64,
     /// Mean return of the evaluation after the iteration (`crate::evaluation`; NaN when
     /// the iteration had none).
     pub eval_mean_return: f64,
@@ -65,6 +68,11 @@ pub struct CurvePoint {
     /// Mean return of the evaluation with the mean action (NaN when the iteration had none,
     /// and in older files).
     pub eval_mean_action_return: f64,
+    /// Fraction of the evaluation's episodes that succeeded, sampled action (NaN when the
+    /// iteration had none).
+    pub eval_success_rate: f64,
+    /// The same with the mean action (NaN when the iteration had none, and in older files).
+    pub eval_mean_action_success_rate: f64,
 }
 
 /// Iterations over which a release success rate is measured (the success window's length).
@@ -324,10 +332,13 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
         "moving_success_rate",
         "mean_return",
         "steps_per_second",
+        "episodes",
         "eval_mean_return",
         "releases",
         "release_success_rate",
         "eval_mean_action_return",
+        "eval_success_rate",
+        "eval_mean_action_success_rate",
     ];
     // The evaluations' columns are empty between evaluations; they and the release columns
     // are absent in older files.
@@ -343,7 +354,7 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
             v => parse(v, path, n, column, expected).map(Some),
         }
     }
-    columns(text, path, &names[..6], &names[6..])?
+    columns(text, path, &names[..7], &names[7..])?
         .into_iter()
         .map(|(n, f)| {
             Ok(CurvePoint {
@@ -353,13 +364,24 @@ fn parse_metrics(text: &str, path: &Path) -> Result<Vec<CurvePoint>, ResultsErro
                 moving_success_rate: parse(f[3], path, n, names[3], "a number")?,
                 mean_return: parse(f[4], path, n, names[4], "a number or NaN")?,
                 steps_per_second: parse(f[5], path, n, names[5], "a number")?,
-                eval_mean_return: optional(f[6], path, n, names[6], "a number, NaN or empty")?
+                episodes: parse(f[6], path, n, names[6], "a count")?,
+                eval_mean_return: optional(f[7], path, n, names[7], "a number, NaN or empty")?
                     .unwrap_or(f64::NAN),
-                releases: optional(f[7], path, n, names[7], "a count or empty")?.unwrap_or(0),
-                release_success_rate: optional(f[8], path, n, names[8], "a number or NaN")?
+                releases: optional(f[8], path, n, names[8], "a count or empty")?.unwrap_or(0),
+                release_success_rate: optional(f[9], path, n, names[9], "a number or NaN")?
                     .unwrap_or(f64::NAN),
-                eval_mean_action_return: optional(f[9], path, n, names[9], "a number or empty")?
+                eval_mean_action_return: optional(f[10], path, n, names[10], "a number or empty")?
                     .unwrap_or(f64::NAN),
+                eval_success_rate: optional(f[11], path, n, names[11], "a number or empty")?
+                    .unwrap_or(f64::NAN),
+                eval_mean_action_success_rate: optional(
+                    f[12],
+                    path,
+                    n,
+                    names[12],
+                    "a number or empty",
+                )?
+                .unwrap_or(f64::NAN),
             })
         })
         .collect()
@@ -377,10 +399,13 @@ mod tests {
             moving_success_rate: 0.0,
             mean_return: f64::NAN,
             steps_per_second: 1.0,
+            episodes: 1,
             eval_mean_return: f64::NAN,
             releases,
             release_success_rate,
             eval_mean_action_return: f64::NAN,
+            eval_success_rate: f64::NAN,
+            eval_mean_action_success_rate: f64::NAN,
         }
     }
 
