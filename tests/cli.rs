@@ -694,6 +694,24 @@ fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
     }
     let out = mphrl(&["sweep", "no-such-preset", "--seeds", "0..2", "--list"]);
     assert!(stderr(&out).contains("no-such-preset"));
+    // Entries with their own seeds: a queue in the order given, no --seeds needed.
+    let queue = stdout(&mphrl(&[
+        "sweep",
+        "point-l-maze-mphrl@0",
+        "point-l-maze-ppo@0",
+        "point-l-maze-mphrl@1",
+        "--out",
+        "grid",
+        "--max-steps",
+        "5000",
+        "--list",
+    ]));
+    assert_eq!(
+        queue.lines().collect::<Vec<_>>(),
+        [&expected[0], &expected[2], &expected[1]]
+    );
+    let out = mphrl(&["sweep", "point-l-maze-mphrl@0", "quickstart", "--list"]);
+    assert!(stderr(&out).contains("quickstart: no seeds"), "{}", stderr(&out));
     let out = mphrl(&["train", "no-such-preset"]);
     assert!(stderr(&out).contains("no-such-preset: neither a preset"));
 }

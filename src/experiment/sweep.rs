@@ -51,11 +51,22 @@ pub enum SweepError {
         /// The argument.
         what: String,
     },
+    /// An entry without seeds of its own (`WHAT@SEEDS`) in a sweep without `--seeds`.
+    #[error(
+        "{what}: no seeds: give --seeds, or the entry's own as {what}@SEEDS (e.g. {what}@0..3)"
+    )]
+    NoSeeds {
+        /// The entry.
+        what: String,
+    },
     /// A configuration file that cannot be used.
     #[error(transparent)]
     Config(#[from] ConfigError),
-    /// Two entries of the grid have the same name, so their runs would share directories.
-    #[error("{first} and {second}: both are named `{name}`; their runs would share {dir}")]
+    /// Two entries of the grid have the same name but are not the same experiment, or share
+    /// a seed, so their runs would share directories.
+    #[error(
+        "{first} and {second}: both are named `{name}` and are different experiments or share a seed; their runs would share directories under {dir}"
+    )]
     SameName {
         /// The shared name.
         name: String,
@@ -264,39 +275,69 @@ impl SweepRun {
     }
 }
 
-/// The grid: every entry of `what` (preset names or configuration files) × every seed, in
-/// that order (entry-major), with directories under `out`.
-pub fn plan(what: &[String], seeds: &[u64], out: &Path) -> Result<Vec<SweepRun>, SweepError> {
-    let mut entries: Vec<(TrainConfig, &String)> = Vec::new();
-    for w in what {
-        let config = match presets::preset(w) {
-            Some(c) => c,
-            None if Path::new(w).is_file() => TrainConfig::from_file(Path::new(w))?,
-            None => return Err(SweepError::Unknown { what: w.clone() }),
-        };
-        if let Some((_, first)) = entries.iter().find(|(c, _)| c.name == config.name) {
-            return Err(SweepError::SameName {
-                dir: out.join(&config.name).display().to_string(),
-                name: config.name,
-                first: (*first).clone(),
-                second: w.clone(),
-            });
-        }
-        entries.push((config, w));
+/// One entry of a sweep's list, `WHAT` or `WHAT@SEEDS`: the preset name or configuration
+/// file, and its own seeds (`@0`, `@1,2`, `@0..5`) or, without them, the sweep's `seeds`.
+/// A whole argument that is a preset or a file is taken as it is, even with an `@` in it.
+fn entry(w: &str, seeds: Option<&[u64]>) -> Result<(String, Vec<u64>), SweepError> {
+    let whole = presets::preset(w).is_some() || Path::new(w).is_file();
+    match w.rsplit_once('@') {
+        Some((what, own)) if !whole => Ok((what.to_string(), parse_seeds(own)?)),
+        _ => seeds
+            .map(|s| (w.to_string(), s.to_vec()))
+            .ok_or_else(|| SweepError::NoSeeds {
+                what: w.to_string(),
+            }),
     }
-    Ok(entries
-        .iter()
-        .flat_map(|(config, w)| {
-            seeds.iter().map(move |&seed| SweepRun {
-                what: (*w).clone(),
+}
+
+/// The grid: every entry of `what` (preset names or configuration files, each perhaps with
+/// its own seeds, `WHAT@SEEDS`) × its seeds (its own, or `seeds`), in that order
+/// (entry-major), with directories under `out`. So a list is also a queue in priority
+/// order: `a@0 b@0 a@1,2` runs seed 0 of both before seeds 1 and 2 of `a`. An entry may
+/// come back with other seeds; two entries of one name must be the same experiment and
+/// must not share a seed (their runs would share a directory).
+pub fn plan(
+    what: &[String],
+    seeds: Option<&[u64]>,
+    out: &Path,
+) -> Result<Vec<SweepRun>, SweepError> {
+    let mut runs: Vec<SweepRun> = Vec::new();
+    for w in what {
+        let (name, own) = entry(w, seeds)?;
+        let config = match presets::preset(&name) {
+            Some(c) => c,
+            None if Path::new(&name).is_file() => TrainConfig::from_file(Path::new(&name))?,
+            None => return Err(SweepError::Unknown { what: name }),
+        };
+        for seed in own {
+            let run = SweepRun {
+                what: name.clone(),
                 dir: out.join(&config.name).join(format!("seed-{seed}")),
                 config: TrainConfig {
                     seed,
                     ..config.clone()
                 },
-            })
-        })
-        .collect())
+            };
+            let clash = runs.iter().find(|r| {
+                r.config.name == config.name
+                    && (r.dir == run.dir
+                        || !r.config.same_experiment(&TrainConfig {
+                            seed: r.config.seed,
+                            ..config.clone()
+                        }))
+            });
+            if let Some(first) = clash {
+                return Err(SweepError::SameName {
+                    dir: out.join(&config.name).display().to_string(),
+                    name: config.name,
+                    first: first.what.clone(),
+                    second: name,
+                });
+            }
+            runs.push(run);
+        }
+    }
+    Ok(runs)
 }
 
 /// Threads per run when `jobs` runs share the machine: max(1, cores / jobs).
@@ -612,7 +653,7 @@ mod tests {
         }
         let runs = plan(
             &["point-l-maze-mphrl".into(), "point-l-maze-ppo".into()],
-            &[0, 1, 2, 3, 4],
+            Some(&[0, 1, 2, 3, 4]),
             Path::new("runs"),
         )
         .unwrap();
@@ -727,7 +768,7 @@ mod tests {
 
     #[test]
     fn plan_names_directories_and_refuses_unknown_or_clashing_entries() {
-        let runs = plan(&["point-l-maze-ppo".into()], &[4], Path::new("out")).unwrap();
+        let runs = plan(&["point-l-maze-ppo".into()], Some(&[4]), Path::new("out")).unwrap();
         assert_eq!(runs[0].dir, Path::new("out/point-l-maze-ppo/seed-4"));
         assert_eq!(
             runs[0].train_args(&SweepOptions {
@@ -751,10 +792,71 @@ mod tests {
                 "--no-tensorboard"
             ]
         );
-        let e = plan(&["no-such-preset".into()], &[0], Path::new("out")).unwrap_err();
+        let e = plan(&["no-such-preset".into()], Some(&[0]), Path::new("out")).unwrap_err();
         assert!(e.to_string().starts_with("no-such-preset: neither"), "{e}");
         let twice = ["quickstart".to_string(), "quickstart".into()];
-        let e = plan(&twice, &[0], Path::new("out")).unwrap_err();
+        let e = plan(&twice, Some(&[0]), Path::new("out")).unwrap_err();
         assert!(e.to_string().contains("out/quickstart"), "{e}");
+    }
+
+    #[test]
+    fn entries_with_their_own_seeds_make_a_queue_in_their_order() {
+        let what = |w: &[&str]| w.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let queue = what(&["quickstart@0", "point-l-maze-ppo", "quickstart@1..3"]);
+        let runs = plan(&queue, Some(&[5]), Path::new("q")).unwrap();
+        let dirs: Vec<_> = runs.iter().map(|r| r.dir.display().to_string()).collect();
+        assert_eq!(
+            dirs,
+            [
+                "q/quickstart/seed-0",
+                "q/point-l-maze-ppo/seed-5",
+                "q/quickstart/seed-1",
+                "q/quickstart/seed-2"
+            ]
+        );
+        assert!(runs.iter().all(|r| !r.what.contains('@')));
+        assert_eq!(
+            runs[3].train_args(&SweepOptions::default())[1..4],
+            ["quickstart", "--seed", "2"]
+        );
+        // Without --seeds every entry needs its own.
+        let e = plan(
+            &what(&["quickstart@0", "point-l-maze-ppo"]),
+            None,
+            Path::new("q"),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().starts_with("point-l-maze-ppo: no seeds"),
+            "{e}"
+        );
+        // One seed twice, and two experiments under one name, are refused.
+        let e = plan(
+            &what(&["quickstart@0,1", "quickstart@1"]),
+            None,
+            Path::new("q"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("q/quickstart"), "{e}");
+        let file = std::env::temp_dir().join(format!("mphrl-sweep-{}.toml", std::process::id()));
+        let other = TrainConfig {
+            lifelong: crate::experiment::config::LifelongConfig {
+                task_budget: 12_345,
+                ..presets::preset("quickstart").unwrap().lifelong
+            },
+            ..presets::preset("quickstart").unwrap()
+        };
+        std::fs::write(&file, other.to_toml()).unwrap();
+        let e = plan(
+            &what(&["quickstart@0", &format!("{}@1", file.display())]),
+            None,
+            Path::new("q"),
+        )
+        .unwrap_err();
+        std::fs::remove_file(&file).unwrap();
+        assert!(e.to_string().contains("different experiments"), "{e}");
+        // Bad seeds after the `@` are the seeds' error.
+        let e = plan(&what(&["quickstart@x"]), None, Path::new("q")).unwrap_err();
+        assert!(e.to_string().starts_with("--seeds x"), "{e}");
     }
 }

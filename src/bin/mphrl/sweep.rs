@@ -14,12 +14,14 @@ use crate::shared::{say, write_atomic};
 /// `mphrl sweep`'s arguments.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Preset names (see `mphrl presets`) or configuration files (TOML).
+    /// Preset names (see `mphrl presets`) or configuration files (TOML), each perhaps with
+    /// its own seeds, `WHAT@SEEDS` (`a@0 b@0 a@1,2`: a queue in priority order).
     #[arg(required = true)]
     what: Vec<String>,
-    /// Seeds: a half-open range `A..B` (0..5 is 5 seeds) or a list `0,3,7`.
+    /// Seeds of the entries without their own: a half-open range `A..B` (0..5 is 5 seeds) or
+    /// a list `0,3,7`.
     #[arg(long)]
-    seeds: String,
+    seeds: Option<String>,
     /// Runs at once; each gets --threads max(1, cores / JOBS).
     #[arg(long)]
     jobs: Option<usize>,
@@ -53,8 +55,8 @@ impl SweepArgs {
         if self.jobs == Some(0) {
             bail!("--jobs 0: expected at least 1");
         }
-        let seeds = sweep::parse_seeds(&self.seeds)?;
-        let mut runs = sweep::plan(&self.what, &seeds, &self.out)?;
+        let seeds = self.seeds.as_deref().map(sweep::parse_seeds).transpose()?;
+        let mut runs = sweep::plan(&self.what, seeds.as_deref(), &self.out)?;
         let exe = std::env::current_exe().context("cannot find the mphrl executable")?;
         if let Some(file) = &self.slurm {
             return self.write_slurm(file, &exe, runs.len());
@@ -114,8 +116,10 @@ impl SweepArgs {
     /// sweep's shard of one run with `exe`.
     fn write_slurm(&self, file: &Path, exe: &Path, runs: usize) -> Result<()> {
         let mut args = self.what.clone();
-        args.extend(["--seeds".into(), self.seeds.clone(), "--out".into()]);
-        args.push(self.out.display().to_string());
+        if let Some(seeds) = &self.seeds {
+            args.extend(["--seeds".into(), seeds.clone()]);
+        }
+        args.extend(["--out".into(), self.out.display().to_string()]);
         if let Some(m) = self.max_steps {
             args.extend(["--max-steps".into(), m.to_string()]);
         }
