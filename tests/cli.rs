@@ -711,7 +711,11 @@ fn sweep_lists_one_train_command_per_run_and_shards_partition_them() {
         [&expected[0], &expected[2], &expected[1]]
     );
     let out = mphrl(&["sweep", "point-l-maze-mphrl@0", "quickstart", "--list"]);
-    assert!(stderr(&out).contains("quickstart: no seeds"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("quickstart: no seeds"),
+        "{}",
+        stderr(&out)
+    );
     let out = mphrl(&["train", "no-such-preset"]);
     assert!(stderr(&out).contains("no-such-preset: neither a preset"));
 }
